@@ -35,7 +35,7 @@ render:
         - [7.85, 0.55, 8.45, 1.65, 1.4]
       textures:
         texels_per_m: 400     # texture resolution on every surface (texels per metre)
-        posters: 14           # distinct posters on the walls
+        posters: 19           # distinct posters; with the copies they fill the 1.15 m wall slots
         repeated_posters: 3   # of those, how many appear twice (same wall or another wall)
         floor_tile_m: 0.6     # side of the repeated floor tile (m)
       supersampling: 3        # rays per pixel along each image axis (anti-aliasing)

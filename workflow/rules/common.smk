@@ -3,6 +3,11 @@ import re
 
 from snakemake.utils import validate
 
+from landmarkdb.config import validate_config
+
+# Our check first: it names every offending key in one line each (and checks preset geometry);
+# snakemake's validate then applies the same schema as the workflow's formal contract.
+validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
 validate(config, "../schemas/config.schema.yaml")
 
 DATASET = config["dataset"]

@@ -23,6 +23,7 @@ rule features_gather:
             "data/{{dataset}}/features/chunk_{chunk}.parquet",
             chunk=range(config["features"]["chunks"]),
         ),
+        poses="data/{dataset}/poses.csv",
     output:
         "data/{dataset}/features.parquet",
     params:

@@ -1,0 +1,280 @@
+"""Exact ray-casting renderer of a scene of axis-aligned textured rectangles, and ground truth.
+
+Every sample is a ray through the pinhole intersected with every surface plane; the nearest hit
+inside its rectangle wins (depth test). Anti-aliasing: ``ss x ss`` stratified samples per pixel,
+each shaded by a trilinear mip-mapped texture lookup sized to the sample's footprint on the surface,
+and Lambertian light from the scene's point lights. :func:`raycast` maps pixels of an image with a
+known pose to the 3-D surface points they see — the ground truth of every later stage.
+
+Conventions: world x, y on the floor, z up; camera frame of OpenCV (x right, y down, z forward);
+a pose is (R, t) of cam_from_world, X_cam = R @ X_world + t; pixel centres at integer coordinates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numba
+import numpy as np
+
+from .camera import Camera
+from .scene import Scene
+
+_NO_HIT = np.inf
+
+
+class TexturePyramids:
+    """All surfaces' mip-mapped textures packed into one flat buffer for the numba kernels."""
+
+    def __init__(self, textures: list[np.ndarray], min_size: int = 4):
+        levels_per = []
+        for tex in textures:
+            levels = [np.ascontiguousarray(tex, dtype=np.uint8)]
+            while min(levels[-1].shape[:2]) >= 2 * min_size:
+                levels.append(cv2.pyrDown(levels[-1]))
+            levels_per.append(levels)
+        n_levels = max(len(lv) for lv in levels_per)
+        self.meta = np.zeros((len(textures), n_levels, 3), dtype=np.int64)  # offset, h, w
+        chunks, offset = [], 0
+        for s, levels in enumerate(levels_per):
+            for li in range(n_levels):
+                lv = levels[min(li, len(levels) - 1)]
+                if li < len(levels):
+                    chunks.append(lv.reshape(-1))
+                    self.meta[s, li] = (offset, lv.shape[0], lv.shape[1])
+                    offset += lv.size
+                else:  # coarser than the coarsest level: reuse it
+                    self.meta[s, li] = self.meta[s, len(levels) - 1]
+        self.buffer = np.concatenate(chunks) if chunks else np.zeros(0, np.uint8)
+        self.n_levels = np.array([len(lv) for lv in levels_per], dtype=np.int64)
+
+
+@numba.njit(cache=True, inline="always")
+def _nearest_hit(o, d, rects):
+    """Index of the nearest surface hit by the ray o + t d (t > 0), and t; (-1, inf) if none."""
+    best_t = _NO_HIT
+    best_s = -1
+    for s in range(rects.shape[0]):
+        a = int(rects[s, 0])
+        da = d[a]
+        if da == 0.0:
+            continue
+        t = (rects[s, 1] - o[a]) / da
+        if t <= 1e-9 or t >= best_t:
+            continue
+        ua = int(rects[s, 2])
+        u = o[ua] + t * d[ua]
+        if u < rects[s, 4] or u > rects[s, 5]:
+            continue
+        va = int(rects[s, 3])
+        v = o[va] + t * d[va]
+        if v < rects[s, 6] or v > rects[s, 7]:
+            continue
+        best_t = t
+        best_s = s
+    return best_s, best_t
+
+
+@numba.njit(cache=True, inline="always")
+def _ray(R, u, v, fx, fy, cx, cy, d):
+    """World direction (z_cam = 1) of the ray through pixel coordinates (u, v), into d."""
+    xc = (u - cx) / fx
+    yc = (v - cy) / fy
+    for i in range(3):
+        d[i] = R[i, 0] * xc + R[i, 1] * yc + R[i, 2]
+
+
+@numba.njit(cache=True, inline="always")
+def _bilinear(buf, off, h, w, x, y, out):
+    """Add the bilinear sample at texel (x, y) (clamped to the edge) of one level into out[0:3]."""
+    if x < 0.0:
+        x = 0.0
+    if y < 0.0:
+        y = 0.0
+    if x > w - 1:
+        x = w - 1.0
+    if y > h - 1:
+        y = h - 1.0
+    x0 = int(x)
+    y0 = int(y)
+    x1 = min(x0 + 1, w - 1)
+    y1 = min(y0 + 1, h - 1)
+    fx = x - x0
+    fy = y - y0
+    for c in range(3):
+        v00 = buf[off + (y0 * w + x0) * 3 + c]
+        v01 = buf[off + (y0 * w + x1) * 3 + c]
+        v10 = buf[off + (y1 * w + x0) * 3 + c]
+        v11 = buf[off + (y1 * w + x1) * 3 + c]
+        out[c] = ((v00 * (1 - fx) + v01 * fx) * (1 - fy) + (v10 * (1 - fx) + v11 * fx) * fy)
+
+
+@numba.njit(cache=True, inline="always")
+def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tmp):
+    """Colour (BGR, 0..255 float) of surface s at point p, footprint ``foot`` texels, into out."""
+    ua = int(rects[s, 2])
+    va = int(rects[s, 3])
+    if rects[s, 9] > 0.5:
+        x = (rects[s, 5] - p[ua]) * tpm - 0.5
+    else:
+        x = (p[ua] - rects[s, 4]) * tpm - 0.5
+    y = (rects[s, 7] - p[va]) * tpm - 0.5
+    level = math.log2(foot) if foot > 1.0 else 0.0
+    top = n_levels[s] - 1
+    l0 = min(int(level), top)
+    frac = level - l0 if l0 < top else 0.0
+    l1 = min(l0 + 1, top)
+    # cv2.pyrDown centres texel i of level l on texel 2^l i of level 0
+    scale0 = 1.0 / (1 << l0)
+    _bilinear(buf, meta[s, l0, 0], meta[s, l0, 1], meta[s, l0, 2], x * scale0, y * scale0, out)
+    if frac > 0.0:
+        scale1 = 1.0 / (1 << l1)
+        _bilinear(buf, meta[s, l1, 0], meta[s, l1, 1], meta[s, l1, 2], x * scale1, y * scale1, tmp)
+        for c in range(3):
+            out[c] = out[c] * (1.0 - frac) + tmp[c] * frac
+    # Lambertian point lights with inverse-square fall-off, plus ambient light
+    a = int(rects[s, 0])
+    light = ambient
+    for k in range(lights.shape[0]):
+        lx = lights[k, 0] - p[0]
+        ly = lights[k, 1] - p[1]
+        lz = lights[k, 2] - p[2]
+        d2 = lx * lx + ly * ly + lz * lz
+        comp = (lights[k, a] - p[a]) * rects[s, 8]
+        if comp > 0.0:
+            light += lights[k, 3] * comp / (d2 * math.sqrt(d2))
+    for c in range(3):
+        out[c] *= light
+
+
+@numba.njit(cache=True, inline="always")
+def _footprint(R, fx, fy, n, a, d, t, tpm):
+    """Largest side (texels) of the surface patch seen by a 1/n-pixel step at the hit o + t d."""
+    foot = 0.0
+    for j in range(2):
+        f = fx if j == 0 else fy
+        k = R[a, j] / f / d[a]
+        g2 = 0.0
+        for i in range(3):
+            g = t * (R[i, j] / f - d[i] * k) / n
+            g2 += g * g
+        g = math.sqrt(g2) * tpm
+        if g > foot:
+            foot = g
+    return foot
+
+
+@numba.njit(cache=True, parallel=True)
+def _render(R, C, fx, fy, cx, cy, width, height, ss, rects, tpm, buf, meta, n_levels, lights,
+            ambient):
+    """Adaptive supersampling: a pixel whose four corner rays hit one surface is taken to lie
+    wholly on it and is shaded once, with a mip level for its whole footprint; a pixel on a surface
+    edge gets ss x ss samples, each with its own depth test."""
+    corner = np.empty((height + 1, width + 1), np.int32)
+    for r in numba.prange(height + 1):
+        d = np.empty(3)
+        for c in range(width + 1):
+            _ray(R, c - 0.5, r - 0.5, fx, fy, cx, cy, d)
+            corner[r, c] = _nearest_hit(C, d, rects)[0]
+    img = np.zeros((height, width, 3), np.float32)
+    for r in numba.prange(height):
+        d = np.empty(3)
+        p = np.empty(3)
+        out = np.zeros(3)
+        tmp = np.zeros(3)
+        acc = np.zeros(3)
+        for c in range(width):
+            s0 = corner[r, c]
+            n = 1
+            if s0 != corner[r, c + 1] or s0 != corner[r + 1, c] or s0 != corner[r + 1, c + 1]:
+                n = ss
+            acc[0] = acc[1] = acc[2] = 0.0
+            for sy in range(n):
+                v = r + (sy + 0.5) / n - 0.5
+                for sx in range(n):
+                    _ray(R, c + (sx + 0.5) / n - 0.5, v, fx, fy, cx, cy, d)
+                    if n == 1:  # the whole pixel lies on surface s0: intersect its plane only
+                        s = s0
+                        if s < 0:
+                            continue
+                        t = (rects[s, 1] - C[int(rects[s, 0])]) / d[int(rects[s, 0])]
+                    else:
+                        s, t = _nearest_hit(C, d, rects)
+                        if s < 0:
+                            continue
+                    for i in range(3):
+                        p[i] = C[i] + t * d[i]
+                    foot = _footprint(R, fx, fy, n, int(rects[s, 0]), d, t, tpm)
+                    _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tmp)
+                    for ch in range(3):
+                        acc[ch] += out[ch]
+            for ch in range(3):
+                img[r, c, ch] = acc[ch] / (n * n)
+    return img
+
+
+@numba.njit(cache=True, parallel=True)
+def _cast(R, C, uv, fx, fy, cx, cy, rects):
+    n = uv.shape[0]
+    surf = np.full(n, -1, np.int32)
+    depth = np.full(n, np.inf)
+    for i in numba.prange(n):
+        d = np.empty(3)
+        _ray(R, uv[i, 0], uv[i, 1], fx, fy, cx, cy, d)
+        s, t = _nearest_hit(C, d, rects)
+        surf[i] = s
+        depth[i] = t
+    return surf, depth
+
+
+def _world_from_cam(R_cw: np.ndarray, t_cw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    R_wc = np.ascontiguousarray(np.asarray(R_cw, np.float64).T)
+    return R_wc, -R_wc @ np.asarray(t_cw, np.float64)
+
+
+def render_image(scene: Scene, pyramids: TexturePyramids, camera: Camera, R_cw: np.ndarray,
+                 t_cw: np.ndarray, supersampling: int = 2) -> np.ndarray:
+    """Linear-light render (float32 BGR, 0..255 before exposure) of the scene from pose (R, t)."""
+    R_wc, C = _world_from_cam(R_cw, t_cw)
+    lights = np.array([[*li.position, li.intensity] for li in scene.lights], np.float64).reshape(-1, 4)
+    return _render(R_wc, C, camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height,
+                   int(supersampling), scene.rect_array(), float(scene.texels_per_m),
+                   pyramids.buffer, pyramids.meta, pyramids.n_levels, lights, float(scene.ambient))
+
+
+def raycast(scene: Scene, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray,
+            uv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """3-D surface points seen at pixels ``uv`` (N, 2) of an image taken from pose (R, t).
+
+    Returns points (N, 3) in world metres (NaN where nothing is hit), the surface index (N,)
+    (-1 for no hit) and the depth along the optical axis (N,) in metres.
+    """
+    uv = np.asarray(uv, np.float64).reshape(-1, 2)
+    R_wc, C = _world_from_cam(R_cw, t_cw)
+    surf, depth = _cast(R_wc, C, np.ascontiguousarray(uv), camera.fx, camera.fy, camera.cx, camera.cy,
+                        scene.rect_array())
+    dirs = np.c_[(uv[:, 0] - camera.cx) / camera.fx, (uv[:, 1] - camera.cy) / camera.fy]
+    rays = np.c_[dirs, np.ones(len(dirs))] @ R_wc.T
+    points = C + depth[:, None] * rays
+    points[surf < 0] = np.nan
+    return points, surf, np.where(surf < 0, np.nan, depth)
+
+
+def project(camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray, points: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel coordinates (N, 2) and depth (N,) of world points; depth <= 0 means behind the camera."""
+    pc = np.asarray(points, np.float64) @ np.asarray(R_cw, np.float64).T + np.asarray(t_cw, np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uv = camera.project(pc)
+    return uv, pc[:, 2]
+
+
+def visible(scene: Scene, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray, points: np.ndarray,
+            tol: float = 1e-6) -> np.ndarray:
+    """Whether each world point is in the image and not occluded (ray-cast depth test)."""
+    uv, z = project(camera, R_cw, t_cw, points)
+    inside = (z > 0) & (uv[:, 0] >= -0.5) & (uv[:, 0] <= camera.width - 0.5) \
+        & (uv[:, 1] >= -0.5) & (uv[:, 1] <= camera.height - 0.5)
+    _, _, depth = raycast(scene, camera, R_cw, t_cw, np.where(inside[:, None], uv, 0.0))
+    return inside & (depth >= z * (1 - tol) - tol)

@@ -1,0 +1,78 @@
+"""Write a rendered preset in the dataset format, with its ground truth (the render stage's I/O)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import cv2
+import numba
+import numpy as np
+
+from .artifacts import write_parquet, write_text
+from .camera import Camera
+from .capture import camera_pose, plan
+from .dataset import camera_to_yaml, poses_to_csv
+from .logs import log, progress
+from .render import TexturePyramids, render_image
+from .room import build_room
+from .textures import all_textures
+
+# Huffman-only deflate: as small as the default for noisy renders, and ~1.5x faster to encode
+_PNG_FAST = [cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY]
+
+
+def expose(linear: np.ndarray, gain: float, noise_sigma: float, rng: np.random.Generator) -> np.ndarray:
+    """8-bit image from a linear render: exposure gain, Gaussian sensor noise, rounding."""
+    img = linear * gain
+    if noise_sigma > 0:
+        img += np.float32(noise_sigma) * rng.standard_normal(img.shape, dtype=np.float32)
+    return np.clip(np.rint(img), 0, 255).astype(np.uint8)
+
+
+def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yaml: str,
+                       scene_json: str, cameras_parquet: str, threads: int = 1) -> None:
+    """Render every image of ``preset`` and write images/, poses.csv, camera.yaml and gt/."""
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    scene = build_room(preset)
+    textures = all_textures(scene)
+    pyramids = TexturePyramids(textures)
+    log.info("scene: %d surfaces, %d elements, textures %.0f MB", len(scene.surfaces),
+             len(scene.elements), pyramids.buffer.nbytes / 1e6)
+    poses, cameras = plan(preset)
+    cam_cfg = preset["camera"]
+    camera = Camera.from_hfov(int(cam_cfg["width"]), int(cam_cfg["height"]), float(cam_cfg["hfov_deg"]))
+    seed = int(preset["seed"])
+    noise = float(preset["exposure"]["noise_sigma"])
+    ss = int(preset["supersampling"])
+
+    final = Path(images_dir)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".images.", dir=final.parent))
+    try:
+        names = cameras.column("image").to_pylist()
+        gains = cameras.column("gain").to_pylist()
+        with ThreadPoolExecutor(max_workers=2) as pool:  # PNG encoding overlaps rendering
+            pending = []
+            for i in progress(range(len(names)), len(names), "render"):
+                R, t = camera_pose(cameras, i)
+                linear = render_image(scene, pyramids, camera, R, t, ss)
+                img = expose(linear, gains[i], noise, np.random.default_rng([seed, 2, i]))
+                pending.append(pool.submit(cv2.imwrite, str(tmp / names[i]), img, _PNG_FAST))
+            if not all(f.result() for f in pending):
+                raise OSError(f"could not write images into {tmp}")
+        if final.exists():
+            shutil.rmtree(final)
+        os.replace(tmp, final)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+    write_text(poses_csv, poses_to_csv(poses))
+    write_text(camera_yaml, camera_to_yaml(camera))
+    write_text(scene_json, scene.to_json())
+    write_parquet(cameras, cameras_parquet, stage="render", params=preset,
+                  inputs={"scene": scene_json})
+    log.info("rendered %d images of %d poses", len(names), len(set(poses.column("pose").to_pylist())))

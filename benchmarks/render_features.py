@@ -55,7 +55,7 @@ def run(n_images: int, preset_name: str) -> dict:
         linear = render_image(scene, pyramids, camera, *camera_pose(cameras, int(i)),
                               preset["supersampling"])
         b = time.process_time()
-        img = expose(linear, 1.0, preset["exposure"]["noise_sigma"], np.random.default_rng(int(i)))
+        img = expose(linear, 1.0, preset["exposure"]["noise_sigma"], int(i))
         ok, png = cv2.imencode(".png", img, [cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY])
         c = time.process_time()
         kp, _ = detect(detector, cv2.cvtColor(img, cv2.COLOR_BGR2GRAY))

@@ -25,12 +25,41 @@ from .textures import all_textures
 _PNG_FAST = [cv2.IMWRITE_PNG_STRATEGY, cv2.IMWRITE_PNG_STRATEGY_HUFFMAN_ONLY]
 
 
-def expose(linear: np.ndarray, gain: float, noise_sigma: float, rng: np.random.Generator) -> np.ndarray:
-    """8-bit image from a linear render: exposure gain, Gaussian sensor noise, rounding."""
-    img = linear * gain
-    if noise_sigma > 0:
-        img += np.float32(noise_sigma) * rng.standard_normal(img.shape, dtype=np.float32)
-    return np.clip(np.rint(img), 0, 255).astype(np.uint8)
+_NOISE_TABLE = np.random.default_rng(20090101).standard_normal(1 << 20).astype(np.float32)
+
+
+@numba.njit(cache=True, parallel=True)
+def _expose(linear, gain, sigma, key, table):
+    """uint8 image: linear * gain + sigma * N(0, 1), the noise drawn from ``table`` at an index
+    hashed (splitmix64) from ``key`` and the pixel's position, so that it is seeded and does not
+    depend on the threading."""
+    h, w, c = linear.shape
+    out = np.empty((h, w, c), np.uint8)
+    mask = np.uint64(table.shape[0] - 1)
+    for r in numba.prange(h):
+        for x in range(w):
+            z = np.uint64(key) + np.uint64(r * w + x + 1) * np.uint64(0x9E3779B97F4A7C15)
+            z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+            z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+            z = z ^ (z >> np.uint64(31))
+            for ch in range(c):  # consecutive table entries for the channels of one pixel
+                v = linear[r, x, ch] * gain + sigma * table[(z + np.uint64(ch)) & mask]
+                out[r, x, ch] = 0 if v < 0.0 else (255 if v > 255.0 else np.uint8(round(v)))
+    return out
+
+
+def expose(linear: np.ndarray, gain: float, noise_sigma: float, key: int) -> np.ndarray:
+    """8-bit image from a linear render: exposure gain, Gaussian sensor noise, rounding.
+
+    ``key`` seeds the noise (the render stage uses a hash of the preset seed and image index).
+    """
+    return _expose(np.ascontiguousarray(linear, np.float32), np.float32(gain), np.float32(noise_sigma),
+                   np.uint64(key), _NOISE_TABLE)
+
+
+def noise_key(seed: int, image_index: int) -> int:
+    """The 64-bit noise key of one image of a preset."""
+    return int(np.random.default_rng([seed, 2, image_index]).integers(0, 2**63))
 
 
 def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yaml: str,
@@ -60,7 +89,7 @@ def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yam
             for i in progress(range(len(names)), len(names), "render"):
                 R, t = camera_pose(cameras, i)
                 linear = render_image(scene, pyramids, camera, R, t, ss)
-                img = expose(linear, gains[i], noise, np.random.default_rng([seed, 2, i]))
+                img = expose(linear, gains[i], noise, noise_key(seed, i))
                 pending.append(pool.submit(cv2.imwrite, str(tmp / names[i]), img, _PNG_FAST))
             if not all(f.result() for f in pending):
                 raise OSError(f"could not write images into {tmp}")

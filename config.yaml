@@ -78,3 +78,180 @@ features:
     contrast_threshold: 0.04  # DoG contrast threshold (OpenCV default 0.04)
     edge_threshold: 10.0      # principal-curvature ratio threshold (Lowe: 10)
     sigma: 1.6                # Gaussian blur of the first octave (px)
+
+# --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j --------
+pose_graph:
+  connectivity: 4             # adjacent grid cells: 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
+
+# --- Stage "classes": feature equivalence classes (thesis Algorithm 6.3, SPEC §3.8) -------------
+# A pose's image features are the union over its images. Features of poses at most eps hops
+# apart are related to their nearest neighbour when the descriptor distance is <= tau; mutual
+# matches join classes (transitive closure); a class with a one-way match or with two features
+# of one pose is excluded as ambiguous. The pose graph is the grid of pose_graph.connectivity.
+classes:
+  eps: 5                      # compare poses up to this pose-graph distance (hops; thesis: 5)
+  tau: 250                    # max. L2 distance of a match between uint8 SIFT descriptors (norm ~512)
+  blocks: 8                   # blocks of pose pairs matched as separate jobs (parallelism; >= 1)
+  truth:                      # scoring against the rendered ground truth (presets only)
+    tolerance_m: 0.02         # two keypoints are one scene feature if their 3-D points are this close (m)
+    tolerance_rel: 0.15       # ... or closer than this fraction of their mean metric keypoint size
+    scale_ratio: 1.5          # ... and their metric keypoint sizes agree within this factor
+    angle_deg: 30.0           # ... and their keypoint orientations within this angle (deg)
+
+# --- Stage "poses": where every image was taken, from the images alone (thesis §6.1, SPEC §3.1-3.6) --
+# Pairs of images of different poses sharing >= min_correspondences classes get a robust
+# essential matrix; quaternion rotation fit, then translation fit over pose positions, then a
+# similarity onto the nominal x, y of poses.csv. Cross-checked with COLMAP's incremental and global
+# mappers on the same keypoints and matches (data/<dataset>/colmap/, openable in COLMAP's GUI).
+poses:
+  seed: 0                     # seeds the eigensolver start vector and COLMAP's RANSAC and mappers
+  pairs:
+    min_correspondences: 20   # m: fewest shared feature classes for a pair of images (>= 5)
+    max_partners: 30          # per image keep the partners sharing most classes (0 = every pair)
+    method: magsac            # essential matrix: magsac (OpenCV USAC MAGSAC++) or accurate (USAC_ACCURATE)
+    threshold_px: 1.0         # RANSAC inlier threshold (px)
+    confidence: 0.999         # RANSAC confidence (probability)
+    max_iterations: 10000     # RANSAC iteration cap
+    sigma0_px: 0.25           # residual floor sigma_0 of the pair weight rho*n/(sigma^2+sigma_0^2) (px)
+  rotation:
+    max_residual_deg: 2.0     # final rejection threshold on a pair's rotation residual (deg)
+    robust_rounds: 4          # rejection rounds; threshold halves from 2^(rounds-1)*max_residual_deg
+    tol: 1.0e-10              # stop refining when a step lowers the cost by less than this fraction
+    max_iterations: 50        # cap on Newton steps
+    heading_sigma_deg: 1.5    # std. dev. of the nominal heading difference of two images of one pose (deg; 0 = no heading prior)
+  translation:
+    max_residual_deg: 5.0     # final rejection threshold on the angle between measured and fitted direction (deg)
+    robust_rounds: 4          # rejection rounds, as for rotations
+    parallel_deg: 5.0         # incremental-solvability diagnostic: two directions closer than this are parallel (deg)
+  colmap:
+    min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
+    max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)
+
+# --- Stage "filter": keep only features with good visibility areas (thesis §6.2.2, SPEC §3.9) -----
+filter:
+  min_poses: 16               # drop a class seen from fewer poses than this (thesis: 16)
+  component_connectivity: 8   # grid connectivity of the "largest connected component" step (4 or 8; SPEC U1)
+  block: 3                    # the component must contain a complete block x block square of poses (thesis: 3)
+  trim_min_neighbours: 7      # convexity trimming: keep a pose only if an 8-neighbour has >= this many
+                              # of its 8 neighbours in the component (thesis: 7)
+  trim_include_self: true     # the pose itself may be that neighbour (SPEC R21's alternative reading; the
+                              # literal one, false, removes the centre of every lone 3 x 3 block)
+
+# --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
+# Mixture distributions are lists of components {p: weight, uniform: [low, high]} or
+# {p: weight, normal: [mean, sd]}; weights sum to 1. Counts round normal samples to the nearest
+# integer, and a uniform component of a count is discrete on {low..high} (so U(4,4) is exactly 4).
+# Values marked "thesis" are the thesis's (SPEC §5.2); "calibrated" ones are not given there
+# (Table 8.1's values are lost, SPEC U17) and were chosen as follows:
+# * features.per_metre: fitted with benchmarks/simulator_calibration.py --fit so the mean number of
+#   features visible per pose matches Table 8.4 (the mean is proportional to the density). Check on
+#   50 worlds per setting with seeds not used for the fit (--seed 4242): 28.9 / 96.5 / 41.0 / 117.9
+#   for targets 30 / 95 / 41 / 117 (sd over worlds 2.5 / 4.8 / 2.6 / 14.8).
+# * world size: rectangles of N(40, 4) m per side (diagonal ~57 m, ~6,000 poses), star perimeters of
+#   vertex radius N(20, 4) m (diameter ~44 m, ~3,400 poses). "Average diameter 40 m" is read as the
+#   extent across the world: 40 m diagonals give about half of Table 8.2's region counts. With these
+#   sizes B.2 (k 4, eps 1, delta 9; 30 worlds per setting) gave 104.5 / 43.2 / 61.9 / 29.9 regions
+#   (Table 8.2: 112.6 / 42.1 / 73.1 / 30.0) and 86 / 295 / 82 / 242 poses per region (Table 8.3:
+#   81 / 280 / 79 / 241); the Type 1 shortfall goes with B.2 leaving ~16-18 % of the k-coverable
+#   poses uncovered there (coverage 0.85 / 0.98 / 0.82 / 0.97), not with the world size, which
+#   settings 1-2 and 3-4 share.
+# * obstacle shapes and sizes and the clearance: plausible indoor values, not tuned.
+simulate:
+  worlds: 300                 # random worlds per setting (thesis: 300)
+  seed: 20240                 # world w of setting s uses numpy default_rng([seed, s, w])
+  spacing: 0.5                # pose grid spacing (m; thesis: 50 cm)
+  connectivity: 4             # pose graph: 4- or 8-neighbour grid moves (SPEC U1)
+  k: 4                        # features every region must share (thesis: 4)
+  eps: 1                      # overlap radius epsilon (graph hops; thesis: 1)
+  delta: 9                    # largest tolerated hole (poses; thesis: 9)
+  phi: 0.85                   # fraction parameter of Algorithm C (thesis: 0.85)
+  algorithms: [A.1, A.2, A.3, B.1, B.2, C]   # decomposition algorithms run on every world
+  settings:
+    # Setting 1: rectangular world, Type 1 features (thesis Table 8.4: 30 features per pose).
+    rect-type1:
+      setting: 1                      # thesis setting number (1-4)
+      target_features_per_pose: 30    # thesis Table 8.4, the calibration target of features.per_metre
+      perimeter:                      # rectangle: side lengths (m); calibrated (world size)
+        rectangle:
+          width_m: [{p: 1.0, normal: [40.0, 4.0]}]
+          height_m: [{p: 1.0, normal: [40.0, 4.0]}]
+      obstacles:
+        count: [{p: 0.5, uniform: [6, 9]}, {p: 0.5, normal: [10, 2]}]   # thesis
+        shape:                        # axis-aligned rectangles, side lengths (m); chosen, not tuned
+          rectangle:
+            width_m: [{p: 1.0, normal: [4.0, 1.5]}]
+            height_m: [{p: 1.0, normal: [4.0, 1.5]}]
+        clearance_m: 1.0              # free gap kept to the perimeter and other obstacles (m)
+        attempts: 200                 # placement tries per obstacle before it is dropped
+      features:
+        per_metre: 6.078              # features per metre of boundary (calibrated)
+        extent_deg: [{p: 1.0, normal: [25.0, 3.0]}]      # full wedge opening (deg); thesis Type 1
+        range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]     # d_min (m); thesis
+        range_max_m: [{p: 1.0, normal: [12.5, 1.0]}]     # d_max (m); thesis Type 1
+    # Setting 2: rectangular world, Type 2 features (Table 8.4: 95).
+    rect-type2:
+      setting: 2
+      target_features_per_pose: 95
+      perimeter:
+        rectangle:
+          width_m: [{p: 1.0, normal: [40.0, 4.0]}]
+          height_m: [{p: 1.0, normal: [40.0, 4.0]}]
+      obstacles:
+        count: [{p: 0.5, uniform: [6, 9]}, {p: 0.5, normal: [10, 2]}]
+        shape:
+          rectangle:
+            width_m: [{p: 1.0, normal: [4.0, 1.5]}]
+            height_m: [{p: 1.0, normal: [4.0, 1.5]}]
+        clearance_m: 1.0
+        attempts: 200
+      features:
+        per_metre: 6.803
+        extent_deg: [{p: 1.0, normal: [45.0, 4.0]}]      # thesis Type 2
+        range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]
+        range_max_m: [{p: 1.0, normal: [17.5, 2.0]}]     # thesis Type 2
+    # Setting 3: irregular (star-shaped) world, Type 1 features (Table 8.4: 41).
+    irregular-type1:
+      setting: 3
+      target_features_per_pose: 41
+      perimeter:
+        star:
+          sides: [{p: 0.1, uniform: [4, 4]}, {p: 0.45, normal: [5, 0.5]}, {p: 0.45, normal: [7, 2]}]  # thesis
+          radius_m: [{p: 1.0, normal: [20.0, 4.0]}]   # distance of each vertex from the centre (m); calibrated (world size)
+          angle_jitter: 0.5           # vertex angles move by up to +-1/4 of the regular spacing 2pi/sides
+      obstacles:
+        count: [{p: 0.5, uniform: [5, 9]}, {p: 0.5, normal: [8, 2]}]    # thesis
+        shape:                        # star-shaped polygons: side count and vertex radius (m); chosen, not tuned
+          star:
+            sides: [{p: 1.0, normal: [5.0, 1.5]}]
+            radius_m: [{p: 1.0, normal: [2.5, 0.75]}]
+            angle_jitter: 0.5
+        clearance_m: 1.0
+        attempts: 200
+      features:
+        per_metre: 7.88
+        extent_deg: [{p: 1.0, normal: [25.0, 3.0]}]
+        range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]
+        range_max_m: [{p: 1.0, normal: [12.5, 1.0]}]
+    # Setting 4: irregular world, Type 2 features (Table 8.4: 117).
+    irregular-type2:
+      setting: 4
+      target_features_per_pose: 117
+      perimeter:
+        star:
+          sides: [{p: 0.1, uniform: [4, 4]}, {p: 0.45, normal: [5, 0.5]}, {p: 0.45, normal: [7, 2]}]
+          radius_m: [{p: 1.0, normal: [20.0, 4.0]}]
+          angle_jitter: 0.5
+      obstacles:
+        count: [{p: 0.5, uniform: [5, 9]}, {p: 0.5, normal: [8, 2]}]
+        shape:
+          star:
+            sides: [{p: 1.0, normal: [5.0, 1.5]}]
+            radius_m: [{p: 1.0, normal: [2.5, 0.75]}]
+            angle_jitter: 0.5
+        clearance_m: 1.0
+        attempts: 200
+      features:
+        per_metre: 8.66
+        extent_deg: [{p: 1.0, normal: [45.0, 4.0]}]
+        range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]
+        range_max_m: [{p: 1.0, normal: [17.5, 2.0]}]

@@ -2,12 +2,76 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: landmarkdb pipeline configuration (config.yaml)
 type: object
 additionalProperties: false
-required: [dataset, render, features]
+required: [dataset, render, features, pose_graph, classes, filter, poses, simulate]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
   xy: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  mixture:  # simulate: a mixture distribution, list of {p, uniform: [low, high]} or {p, normal: [mean, sd]}
+    type: array
+    minItems: 1
+    items:
+      type: object
+      additionalProperties: false
+      required: [p]
+      minProperties: 2
+      maxProperties: 2
+      properties:
+        p: {type: number, minimum: 0, maximum: 1}
+        uniform: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        normal:
+          type: array
+          prefixItems: [{type: number}, {$ref: "#/$defs/nonnegative"}]
+          minItems: 2
+          maxItems: 2
+  sim_shape:  # simulate: an axis-aligned rectangle or a star-shaped polygon
+    type: object
+    minProperties: 1
+    maxProperties: 1
+    additionalProperties: false
+    properties:
+      rectangle:
+        type: object
+        additionalProperties: false
+        required: [width_m, height_m]
+        properties:
+          width_m: {$ref: "#/$defs/mixture"}
+          height_m: {$ref: "#/$defs/mixture"}
+      star:
+        type: object
+        additionalProperties: false
+        required: [sides, radius_m, angle_jitter]
+        properties:
+          sides: {$ref: "#/$defs/mixture"}
+          radius_m: {$ref: "#/$defs/mixture"}
+          angle_jitter: {type: number, minimum: 0, maximum: 1}
+  sim_setting:  # simulate: one synthetic setting of thesis §8.2
+    type: object
+    additionalProperties: false
+    required: [setting, target_features_per_pose, perimeter, obstacles, features]
+    properties:
+      setting: {type: integer, minimum: 1, maximum: 99}
+      target_features_per_pose: {$ref: "#/$defs/positive"}
+      perimeter: {$ref: "#/$defs/sim_shape"}
+      obstacles:
+        type: object
+        additionalProperties: false
+        required: [count, shape, clearance_m, attempts]
+        properties:
+          count: {$ref: "#/$defs/mixture"}
+          shape: {$ref: "#/$defs/sim_shape"}
+          clearance_m: {$ref: "#/$defs/nonnegative"}
+          attempts: {type: integer, minimum: 1, maximum: 100000}
+      features:
+        type: object
+        additionalProperties: false
+        required: [per_metre, extent_deg, range_min_m, range_max_m]
+        properties:
+          per_metre: {$ref: "#/$defs/nonnegative"}
+          extent_deg: {$ref: "#/$defs/mixture"}
+          range_min_m: {$ref: "#/$defs/mixture"}
+          range_max_m: {$ref: "#/$defs/mixture"}
   preset:
     type: object
     additionalProperties: false
@@ -107,3 +171,102 @@ properties:
           contrast_threshold: {$ref: "#/$defs/positive"}
           edge_threshold: {$ref: "#/$defs/positive"}
           sigma: {$ref: "#/$defs/positive"}
+  filter:
+    type: object
+    additionalProperties: false
+    required: [min_poses, component_connectivity, block, trim_min_neighbours, trim_include_self]
+    properties:
+      min_poses: {type: integer, minimum: 1}
+      component_connectivity: {enum: [4, 8]}
+      block: {type: integer, minimum: 1}
+      trim_min_neighbours: {type: integer, minimum: 0, maximum: 8}
+      trim_include_self: {type: boolean}
+  pose_graph:
+    type: object
+    additionalProperties: false
+    required: [connectivity]
+    properties:
+      connectivity: {enum: [4, 8]}
+  classes:
+    type: object
+    additionalProperties: false
+    required: [eps, tau, blocks, truth]
+    properties:
+      eps: {type: integer, minimum: 1}
+      tau: {$ref: "#/$defs/positive"}
+      blocks: {type: integer, minimum: 1, maximum: 4096}
+      truth:
+        type: object
+        additionalProperties: false
+        required: [tolerance_m, tolerance_rel, scale_ratio, angle_deg]
+        properties:
+          tolerance_m: {$ref: "#/$defs/positive"}
+          tolerance_rel: {$ref: "#/$defs/nonnegative"}
+          scale_ratio: {type: number, minimum: 1}
+          angle_deg: {type: number, minimum: 0, maximum: 180}
+  poses:
+    type: object
+    additionalProperties: false
+    required: [seed, pairs, rotation, translation, colmap]
+    properties:
+      seed: {type: integer, minimum: 0}
+      pairs:
+        type: object
+        additionalProperties: false
+        required: [min_correspondences, max_partners, method, threshold_px, confidence, max_iterations, sigma0_px]
+        properties:
+          min_correspondences: {type: integer, minimum: 5}
+          max_partners: {type: integer, minimum: 0}
+          method: {enum: [magsac, accurate]}
+          threshold_px: {$ref: "#/$defs/positive"}
+          confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          max_iterations: {type: integer, minimum: 1}
+          sigma0_px: {$ref: "#/$defs/positive"}
+      rotation:
+        type: object
+        additionalProperties: false
+        required: [max_residual_deg, robust_rounds, tol, max_iterations, heading_sigma_deg]
+        properties:
+          max_residual_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+          robust_rounds: {type: integer, minimum: 1, maximum: 10}
+          tol: {$ref: "#/$defs/positive"}
+          max_iterations: {type: integer, minimum: 1}
+          heading_sigma_deg: {$ref: "#/$defs/nonnegative"}
+      translation:
+        type: object
+        additionalProperties: false
+        required: [max_residual_deg, robust_rounds, parallel_deg]
+        properties:
+          max_residual_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+          robust_rounds: {type: integer, minimum: 1, maximum: 10}
+          parallel_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+      colmap:
+        type: object
+        additionalProperties: false
+        required: [min_num_inliers, max_error_px]
+        properties:
+          min_num_inliers: {type: integer, minimum: 5}
+          max_error_px: {$ref: "#/$defs/positive"}
+  simulate:
+    type: object
+    additionalProperties: false
+    required: [worlds, seed, spacing, connectivity, k, eps, delta, phi, algorithms, settings]
+    properties:
+      worlds: {type: integer, minimum: 1}
+      seed: {type: integer, minimum: 0}
+      spacing: {$ref: "#/$defs/positive"}
+      connectivity: {enum: [4, 8]}
+      k: {type: integer, minimum: 1}
+      eps: {type: integer, minimum: 0}
+      delta: {type: integer, minimum: 0}
+      phi: {type: number, exclusiveMinimum: 0, maximum: 1}
+      algorithms:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [A.1, A.2, A.3, B.1, B.2, C]}
+      settings:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_.-]+$"}
+        additionalProperties: {$ref: "#/$defs/sim_setting"}

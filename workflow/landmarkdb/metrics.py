@@ -10,11 +10,14 @@ from .errors import InputError
 
 
 def deep_merge(base: dict, extra: dict) -> dict:
-    """A new dict: ``extra`` merged into ``base``, recursing into dicts present in both."""
+    """A new dict: ``extra`` merged into ``base``, recursing into dicts present in both and
+    concatenating lists present in both (e.g. one ``decomposition`` entry per setting)."""
     out = dict(base)
     for key, value in extra.items():
         if isinstance(value, dict) and isinstance(out.get(key), dict):
             out[key] = deep_merge(out[key], value)
+        elif isinstance(value, list) and isinstance(out.get(key), list):
+            out[key] = out[key] + value
         else:
             out[key] = value
     return out

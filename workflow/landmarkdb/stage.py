@@ -24,4 +24,7 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     except InputError as exc:
         log.error("%s", exc)
         sys.exit(1)
+    except Exception:
+        log.exception("stage failed")  # the traceback goes to the rule's log as well
+        raise
     log.info("done in %.1f s", time.perf_counter() - start)

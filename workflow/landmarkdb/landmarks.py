@@ -1,0 +1,130 @@
+"""The landmark database: per region, its k features and two model views (thesis §7.3).
+
+For every region: the k landmark classes, each with one representative descriptor (the member
+descriptor closest to the class mean: a real SIFT vector, robust to outliers), and two model views
+— the two images of the region in which all k features are visible whose poses are farthest apart
+(SPEC U12 leaves "extremes" open; farthest apart gives the widest baseline for localisation). A
+region without two such images falls back to the images that see most of its k features. Each
+view row holds the features' pixel positions in that image (null where it does not see one) and
+the view's fitted pose.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from .features import DESCRIPTOR_SIZE, descriptors
+
+LANDMARKS_SCHEMA = pa.schema([
+    ("region", pa.int32()),
+    ("view", pa.int8()),
+    ("image", pa.string()),
+    ("pose", pa.int32()),
+    ("feature", pa.int32()),
+    ("x", pa.float32()),
+    ("y", pa.float32()),
+    ("descriptor", pa.list_(pa.uint8(), DESCRIPTOR_SIZE)),
+    ("qw_cam_from_world", pa.float64()),
+    ("qx_cam_from_world", pa.float64()),
+    ("qy_cam_from_world", pa.float64()),
+    ("qz_cam_from_world", pa.float64()),
+    ("center_x", pa.float64()),
+    ("center_y", pa.float64()),
+    ("center_z", pa.float64()),
+])
+_POSE_COLS = LANDMARKS_SCHEMA.names[8:]
+
+
+def observations(classes: pa.Table, features: pa.Table) -> pa.Table:
+    """Retained class members with their keypoints: image, pose, class, x, y, descriptor.
+
+    Features hold keypoints 0..n-1 of each image in consecutive rows, so a member's row is the
+    first row of its image plus its keypoint index.
+    """
+    kept = classes.filter(pc.is_valid(classes.column("class")))
+    f_image = features.column("image").to_numpy(zero_copy_only=False)
+    names, first = np.unique(f_image, return_index=True)
+    start = dict(zip(names.tolist(), first.tolist()))
+    image = kept.column("image").to_pylist()
+    rows = np.array([start[i] for i in image], np.int64) + np.asarray(kept.column("keypoint"), np.int64)
+    order = np.lexsort((np.asarray(kept.column("keypoint")), np.array(image, dtype=object).astype(str),
+                        np.asarray(kept.column("class"))))
+    rows = rows[order]
+    return pa.table({
+        "image": pa.array(np.array(image, dtype=object)[order].tolist(), pa.string()),
+        "pose": kept.column("pose").take(order),
+        "class": kept.column("class").take(order),
+        "x": features.column("x").take(rows),
+        "y": features.column("y").take(rows),
+        "descriptor": features.column("descriptor").take(rows),
+    })
+
+
+def representative(desc: np.ndarray) -> np.ndarray:
+    """The member descriptor closest (L2) to the members' mean."""
+    d = desc.astype(np.float32)
+    return desc[int(np.argmin(((d - d.mean(axis=0)) ** 2).sum(axis=1)))]
+
+
+def _views(images: np.ndarray, counts: np.ndarray, xy: np.ndarray) -> list[int]:
+    """Indices of the two images seeing most features (all k if possible), farthest apart."""
+    best = np.flatnonzero(counts == counts.max())
+    if len(best) == 1:
+        return [int(best[0])]
+    d = np.linalg.norm(xy[best][:, None] - xy[best][None], axis=2)
+    i, j = np.unravel_index(int(np.argmax(d)), d.shape)  # first maximum: deterministic
+    return sorted([int(best[i]), int(best[j])])
+
+
+def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, float]],
+          fitted: pa.Table) -> pa.Table:
+    """The landmark database of one decomposition (rows: region x view x feature)."""
+    obs_class = np.asarray(obs.column("class"))
+    obs_image = obs.column("image").to_numpy(zero_copy_only=False)
+    obs_pose = np.asarray(obs.column("pose"))
+    obs_xy = np.c_[np.asarray(obs.column("x")), np.asarray(obs.column("y"))]
+    obs_desc = descriptors(obs)
+    fitted_by_image = {img: i for i, img in enumerate(fitted.column("image").to_pylist())}
+    fitted_pose = {c: np.asarray(fitted.column(c)) for c in _POSE_COLS}
+
+    reg_id = np.asarray(regions.column("region"))
+    reg_pose = np.asarray(regions.column("pose"))
+    reg_feats = regions.column("features").to_pylist()
+    rows: dict[str, list] = {name: [] for name in LANDMARKS_SCHEMA.names}
+    rep_cache: dict[int, np.ndarray] = {}
+    for r in np.unique(reg_id):
+        at = reg_id == r
+        feats = np.array(reg_feats[int(np.flatnonzero(at)[0])], dtype=np.int64)
+        poses = reg_pose[at]
+        sel = np.isin(obs_class, feats) & np.isin(obs_pose, poses)
+        images, inverse = np.unique(obs_image[sel], return_inverse=True)
+        if len(images) == 0:
+            continue
+        counts = np.bincount(inverse, minlength=len(images))
+        image_pose = np.zeros(len(images), np.int64)
+        image_pose[inverse] = obs_pose[sel]
+        xy = np.array([pose_xy[int(p)] for p in image_pose])
+        for view, v in enumerate(_views(images, counts, xy)):
+            in_view = sel & (obs_image == images[v])
+            for f in feats:
+                if int(f) not in rep_cache:
+                    rep_cache[int(f)] = representative(obs_desc[obs_class == f])
+                hit = np.flatnonzero(in_view & (obs_class == f))
+                rows["region"].append(int(r))
+                rows["view"].append(view)
+                rows["image"].append(str(images[v]))
+                rows["pose"].append(int(image_pose[v]))
+                rows["feature"].append(int(f))
+                rows["x"].append(float(obs_xy[hit[0], 0]) if len(hit) else None)
+                rows["y"].append(float(obs_xy[hit[0], 1]) if len(hit) else None)
+                rows["descriptor"].append(rep_cache[int(f)])
+                k = fitted_by_image.get(str(images[v]))
+                for c in _POSE_COLS:
+                    rows[c].append(float(fitted_pose[c][k]) if k is not None else None)
+    desc = np.array(rows.pop("descriptor"), np.uint8).reshape(-1, DESCRIPTOR_SIZE)
+    cols = {name: pa.array(vals, LANDMARKS_SCHEMA.field(name).type) for name, vals in rows.items()}
+    cols["descriptor"] = pa.FixedSizeListArray.from_arrays(pa.array(desc.reshape(-1), pa.uint8()),
+                                                           DESCRIPTOR_SIZE)
+    return pa.table({name: cols[name] for name in LANDMARKS_SCHEMA.names}, schema=LANDMARKS_SCHEMA)

@@ -1,0 +1,59 @@
+"""Region decomposition of an image dataset: its filtered visibility as a World, and back.
+
+The features of the world are the retained (filtered) classes; column c of the visibility matrix
+is ``classes[c]``. Decompositions are reported in long form, one row per (region, pose), each row
+carrying the region's k landmark classes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow as pa
+import scipy.sparse as sp
+
+from .decomposition import coverage
+from .pose_graph import grid_adjacency
+from .world import Decomposition, World
+
+REGIONS_SCHEMA = pa.schema([
+    ("region", pa.int32()),
+    ("pose", pa.int32()),
+    ("features", pa.list_(pa.int32())),  # the region's k landmark classes
+])
+
+
+def visibility_world(grid_i: np.ndarray, grid_j: np.ndarray, positions: np.ndarray,
+                     pose_index: np.ndarray, class_id: np.ndarray, connectivity: int
+                     ) -> tuple[World, np.ndarray]:
+    """(World over all poses of the grid, class id of each feature column)."""
+    classes, column = np.unique(np.asarray(class_id), return_inverse=True)
+    n = len(grid_i)
+    vis = sp.csr_array((np.ones(len(column), bool), (np.asarray(pose_index), column)),
+                       shape=(n, len(classes)), dtype=bool)
+    return World(grid_adjacency(grid_i, grid_j, connectivity), vis, positions), classes
+
+
+def regions_table(dec: Decomposition, pose_ids: np.ndarray, classes: np.ndarray) -> pa.Table:
+    """Long-form table of a decomposition in dataset ids (pose ids and class ids)."""
+    region = np.repeat(np.arange(len(dec.regions)), [len(r) for r in dec.regions])
+    poses = np.concatenate(dec.regions) if dec.regions else np.zeros(0, np.int64)
+    feats = [classes[f].astype(np.int32).tolist() for f in dec.features]
+    return pa.table({
+        "region": pa.array(region.astype(np.int32)),
+        "pose": pa.array(pose_ids[poses].astype(np.int32)),
+        "features": pa.array([feats[r] for r in region], pa.list_(pa.int32())),
+    }, schema=REGIONS_SCHEMA)
+
+
+def summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, delta: int) -> dict:
+    """The decomposition's entry of metrics.json."""
+    sizes = [len(r) for r in dec.regions]
+    used = np.unique(np.concatenate(dec.features)) if dec.features else np.zeros(0)
+    return {
+        "algorithm": algorithm, "k": k, "eps": eps, "delta": delta,
+        "regions": len(dec.regions),
+        "coverage": coverage(world, dec, k, eps),
+        "mean_region_poses": float(np.mean(sizes)) if sizes else None,
+        "features_used": int(len(used)),
+        "holes": len(dec.holes),
+    }

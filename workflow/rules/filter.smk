@@ -1,0 +1,17 @@
+# Stage "filter": keep only classes whose visibility areas are large, compact and nearly convex.
+
+
+rule filter_visibility:
+    input:
+        visibility="data/{dataset}/visibility.parquet",
+        poses="data/{dataset}/poses.csv",
+    output:
+        visibility="data/{dataset}/visibility_filtered.parquet",
+        stats="data/{dataset}/filter_stats.parquet",
+        metrics="data/{dataset}/metrics/filtering.json",
+    params:
+        filter=config["filter"],
+    log:
+        "data/{dataset}/logs/filter.log",
+    script:
+        "../scripts/filter.py"

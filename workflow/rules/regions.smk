@@ -1,0 +1,42 @@
+# Stage "regions": region decomposition of the filtered visibility, one job per setting
+# (algorithm x k x eps, named in the file), and the landmark database of every setting.
+
+
+rule decompose:
+    input:
+        visibility="data/{dataset}/visibility_filtered.parquet",
+        poses="data/{dataset}/poses.csv",
+    output:
+        regions="data/{dataset}/regions/{algorithm}_k{k}_e{eps}.parquet",
+        metrics="data/{dataset}/metrics/regions/{algorithm}_k{k}_e{eps}.json",
+    wildcard_constraints:
+        algorithm=r"[A-Za-z0-9.+\-]+",
+        k=r"\d+",
+        eps=r"\d+",
+    params:
+        delta=config["regions"]["delta"],
+        seed=config["regions"]["seed"],
+        phi=config["regions"]["phi"],
+        connectivity=config["pose_graph"]["connectivity"],
+    log:
+        "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}.log",
+    benchmark:
+        "data/{dataset}/benchmarks/regions/{algorithm}_k{k}_e{eps}.tsv"
+    script:
+        "../scripts/regions.py"
+
+
+rule landmarks:
+    input:
+        regions="data/{dataset}/regions/{setting}.parquet",
+        classes="data/{dataset}/classes.parquet",
+        features="data/{dataset}/features.parquet",
+        fitted="data/{dataset}/poses.parquet",
+        poses="data/{dataset}/poses.csv",
+    output:
+        landmarks="data/{dataset}/landmarks/{setting}.parquet",
+        metrics="data/{dataset}/metrics/landmarks/{setting}.json",
+    log:
+        "data/{dataset}/logs/landmarks/{setting}.log",
+    script:
+        "../scripts/landmarks.py"

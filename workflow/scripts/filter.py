@@ -1,0 +1,59 @@
+"""Snakemake script of rule filter_visibility: keep only classes with good visibility areas."""
+
+import json
+
+import numpy as np
+import pyarrow as pa
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.dataset import read_poses, unique_poses
+from landmarkdb.errors import InputError
+from landmarkdb.filtering import FilterParams, filter_visibility
+from landmarkdb.logs import log
+
+
+def main(snakemake):
+    inp, out = snakemake.input, snakemake.output
+    params = FilterParams(**snakemake.params.filter)
+    poses = unique_poses(read_poses(inp.poses))
+    vis = read_parquet(inp.visibility, ["pose", "class"])
+    pose_of_row = np.asarray(vis.column("pose"))
+    index = np.searchsorted(poses["pose"], pose_of_row)
+    if len(pose_of_row) and (index.max() >= len(poses["pose"]) or
+                             (poses["pose"][np.minimum(index, len(poses["pose"]) - 1)] != pose_of_row).any()):
+        raise InputError(inp.visibility, "column 'pose' holds ids that are not in poses.csv")
+    res = filter_visibility(poses["grid_i"], poses["grid_j"], index, np.asarray(vis.column("class")), params)
+    inputs = {"visibility": inp.visibility, "poses": inp.poses}
+    table = pa.table({"pose": poses["pose"][res["pose_index"]].astype(np.int32),
+                      "class": res["class"].astype(np.int32)})
+    write_parquet(table, out.visibility, stage="filter", params=snakemake.params.filter, inputs=inputs)
+    stats = pa.table({
+        "class": res["stats_class"].astype(np.int32),
+        **{k: res[k].astype(np.int32) for k in ("area_before", "components_before", "holes_before",
+                                                 "area_after", "components_after", "holes_after")},
+        "kept": pa.array(res["reason"] == ""),
+        "reason": pa.array([r or None for r in res["reason"]], pa.string()),
+    })
+    write_parquet(stats, out.stats, stage="filter", params=snakemake.params.filter, inputs=inputs)
+    kept = res["reason"] == ""
+    area = res["area_after"][kept]
+    reasons, counts = np.unique(res["reason"][~kept], return_counts=True)
+    metrics = {"filtering": {
+        "classes_before": int(len(kept)),
+        "classes_after": int(kept.sum()),
+        "dropped": {str(r): int(n) for r, n in zip(reasons, counts)},
+        "region_poses_mean_before": float(res["area_before"].mean()) if len(kept) else None,
+        "region_poses_median_before": float(np.median(res["area_before"])) if len(kept) else None,
+        "region_poses_mean": float(area.mean()) if len(area) else None,
+        "region_poses_median": float(np.median(area)) if len(area) else None,
+        "thesis": {"classes_before": 897, "classes_after": 554, "region_poses_mean": 33,
+                   "region_poses_median": 23},
+    }}
+    log.info("filtering: %d -> %d classes; dropped %s; area mean %s, median %s poses",
+             len(kept), kept.sum(), metrics["filtering"]["dropped"], metrics["filtering"]["region_poses_mean"],
+             metrics["filtering"]["region_poses_median"])
+    write_text(out.metrics, json.dumps(metrics, indent=1, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

@@ -1,0 +1,44 @@
+"""Snakemake script of rule decompose: a dataset's filtered visibility for one setting."""
+
+import json
+
+import numpy as np
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.dataset import read_poses, unique_poses
+from landmarkdb.decomposition import check_decomposition, decompose
+from landmarkdb.errors import InputError
+from landmarkdb.logs import log
+from landmarkdb.regions import regions_table, summary, visibility_world
+
+
+def main(snakemake):
+    inp, out, w = snakemake.input, snakemake.output, snakemake.wildcards
+    algorithm, k, eps = w.algorithm, int(w.k), int(w.eps)
+    p = snakemake.params
+    poses = unique_poses(read_poses(inp.poses))
+    vis = read_parquet(inp.visibility, ["pose", "class"])
+    pose_ids = poses["pose"]
+    index = np.searchsorted(pose_ids, np.asarray(vis.column("pose")))
+    if len(index) and (index.max() >= len(pose_ids) or (pose_ids[index] != np.asarray(vis.column("pose"))).any()):
+        raise InputError(inp.visibility, "column 'pose' holds ids that are not in poses.csv")
+    world, classes = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
+                                      index, np.asarray(vis.column("class")), p.connectivity)
+    dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi)
+    problems = check_decomposition(world, dec, k, eps, p.delta)
+    if problems:
+        raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
+    entry = summary(world, dec, algorithm, k, eps, p.delta)
+    if entry["regions"] == 0:
+        log.warning("no region can be formed: no pose sees %d filtered features%s", k,
+                    f" over its whole {eps}-neighbourhood" if eps else "")
+    log.info("%s k=%d eps=%d delta=%d: %s", algorithm, k, eps, p.delta, entry)
+    params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "seed": p.seed,
+              "phi": p.phi, "connectivity": p.connectivity}
+    write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
+                  inputs={"visibility": inp.visibility, "poses": inp.poses})
+    write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

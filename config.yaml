@@ -107,12 +107,13 @@ poses:
   seed: 0                     # seeds the eigensolver start vector and COLMAP's RANSAC and mappers
   pairs:
     min_correspondences: 20   # m: fewest shared feature classes for a pair of images (>= 5)
-    max_partners: 30          # per image keep the partners sharing most classes (0 = every pair)
-    method: magsac            # essential matrix: magsac (OpenCV USAC MAGSAC++) or accurate (USAC_ACCURATE)
+    max_partners: 15          # per image keep the partners sharing most classes (0 = every pair)
+    method: magsac            # robust estimator: magsac (OpenCV USAC_MAGSAC, MAGSAC++) or accurate (USAC_ACCURATE)
     threshold_px: 1.0         # RANSAC inlier threshold (px)
     confidence: 0.999         # RANSAC confidence (probability)
     max_iterations: 10000     # RANSAC iteration cap
     sigma0_px: 0.25           # residual floor sigma_0 of the pair weight rho*n/(sigma^2+sigma_0^2) (px)
+    homography_ratio: 0.8     # a homography with >= this fraction of E's inliers adds its decompositions as hypotheses (planar scene)
   rotation:
     max_residual_deg: 2.0     # final rejection threshold on a pair's rotation residual (deg)
     robust_rounds: 4          # rejection rounds; threshold halves from 2^(rounds-1)*max_residual_deg
@@ -122,7 +123,7 @@ poses:
   translation:
     max_residual_deg: 5.0     # final rejection threshold on the angle between measured and fitted direction (deg)
     robust_rounds: 4          # rejection rounds, as for rotations
-    parallel_deg: 5.0         # incremental-solvability diagnostic: two directions closer than this are parallel (deg)
+    parallel_deg: 5.0         # incremental construction (SPEC 3.5): directions closer than this count as parallel; only poses it reaches are solved (deg)
   colmap:
     min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
     max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)
@@ -136,6 +137,17 @@ filter:
                               # of its 8 neighbours in the component (thesis: 7)
   trim_include_self: true     # the pose itself may be that neighbour (SPEC R21's alternative reading; the
                               # literal one, false, removes the centre of every lone 3 x 3 block)
+
+# --- Stage "regions": region decomposition of the filtered visibility and the landmark database --
+# One job per setting algorithm x k x eps, written to regions/<algorithm>_k<k>_e<eps>.parquet and
+# landmarks/<same>.parquet (thesis real-data experiments: B.2, k 4..10, eps 0..2, delta 3).
+regions:
+  algorithms: [B.2]           # decomposition algorithms (A.1, A.2, A.3, B.1, B.2, C)
+  k: [4, 6, 8, 10]            # features every region must share (landmark size)
+  eps: [0, 1, 2]              # overlap radius: every pose's eps-ball lies inside one region (hops)
+  delta: 3                    # hole rule: add a region only if it covers more than delta new poses
+  seed: 0                     # seed of the algorithms' random tie-breaking
+  phi: 0.85                   # fraction parameter of Algorithm C
 
 # --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
 # Mixture distributions are lists of components {p: weight, uniform: [low, high]} or

@@ -60,3 +60,19 @@ def test_changed_sift_parameter_reruns_features_only(tiny_run, tmp_path):
     assert dry.returncode == 0, out
     assert "features_chunk" in out and "features_gather" in out
     assert "render_dataset" not in out
+
+
+def test_metrics_and_regions_of_tiny_run(tiny_run, config):
+    """room-tiny has 12 poses, fewer than filter.min_poses: no class survives filtering, so no
+    region can be formed — the run must still finish and say so."""
+    import json
+
+    metrics = json.loads((tiny_run / "reports" / "room-tiny" / "metrics.json").read_text())
+    assert metrics["filtering"]["classes_after"] == 0
+    settings = {(e["algorithm"], e["k"], e["eps"]) for e in metrics["decomposition"]}
+    r = config["regions"]
+    assert settings == {(a, k, e) for a in r["algorithms"] for k in r["k"] for e in r["eps"]}
+    assert all(e["regions"] == 0 for e in metrics["decomposition"])
+    some = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
+    assert pq.read_table(tiny_run / "data" / "room-tiny" / "regions" / f"{some}.parquet").num_rows == 0
+    assert metrics["landmarks"][some]["features"] == 0

@@ -50,3 +50,23 @@ def ball(adjacency: sp.csr_array, v: int, eps: int) -> np.ndarray:
                       indices=[v], limit=eps)[0]
     return np.flatnonzero(np.isfinite(d))
 
+
+
+def pairs_within(adjacency: sp.csr_array, eps: int, chunk: int = 1024) -> np.ndarray:
+    """Unordered pose pairs (v, w), v < w, with 1 <= dist_G(v, w) <= eps; (P, 2) int64, sorted.
+
+    Truncated BFS from blocks of sources, so memory stays O(chunk * n) on large graphs.
+    """
+    n = adjacency.shape[0]
+    a = adjacency.astype(np.float64)
+    out = []
+    for s in range(0, n, chunk):
+        src = np.arange(s, min(n, s + chunk))
+        d = dijkstra(a, unweighted=True, directed=False, indices=src, limit=eps)
+        r, c = np.nonzero(np.isfinite(d))
+        v = src[r]
+        keep = c > v
+        out.append(np.c_[v[keep], c[keep]])
+    if not out:
+        return np.empty((0, 2), dtype=np.int64)
+    return np.concatenate(out).astype(np.int64)

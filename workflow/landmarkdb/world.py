@@ -72,10 +72,15 @@ class Decomposition:
 
     regions[i]:  sorted int array of pose ids of region R_i.
     features[i]: sorted int array of the k feature ids L_i ⊆ common(R_i).
+    holes[j]:    sorted poses left uncovered by the δ hole rule (SPEC §2.7): the unassigned poses
+                 of one rejected candidate region, which would have covered them with the k
+                 features hole_features[j]. Empty for a complete cover.
     """
 
     regions: list[np.ndarray]
     features: list[np.ndarray]
+    holes: list[np.ndarray] = field(default_factory=list)
+    hole_features: list[np.ndarray] = field(default_factory=list)
 
     def __len__(self) -> int:
         return len(self.regions)

@@ -32,3 +32,63 @@ def dataset_inputs(dataset):
         "poses": f"{root}/poses.csv",
         "camera": f"{root}/camera.yaml",
     }
+
+
+REGION_SETTINGS = [
+    f"{a}_k{k}_e{e}"
+    for a in config["regions"]["algorithms"]
+    for k in config["regions"]["k"]
+    for e in config["regions"]["eps"]
+]
+
+
+def region_outputs(dataset):
+    """Decompositions and landmark databases of every configured setting."""
+    return [f"data/{dataset}/{kind}/{s}.parquet" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
+
+
+def metric_fragments(dataset):
+    """The metrics fragments (data/<d>/metrics/...json) merged into reports/<d>/metrics.json."""
+    names = ["classes", "poses", "filtering"]
+    if is_preset(dataset):
+        names.insert(1, "classes_truth")
+    names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
+    return [f"data/{dataset}/metrics/{name}.json" for name in names]
+
+
+# The report page (rule report_html): its figure files, wrapped for `snakemake --report`, and inputs.
+REPORT_FIGURES = {  # figure name -> (caption file under workflow/report/, report category)
+    "keypoints": ("keypoints.rst", "1 Dataset"),
+    "poses_per_class": ("poses_per_class.rst", "2 Feature classes"),
+    "pose_fit": ("pose_fit.rst", "3 Pose fit"),
+    "region_sizes": ("region_sizes.rst", "4 Filtering"),
+    "visibility_regions": ("visibility_regions.rst", "4 Filtering"),
+    "stage_times": ("stage_times.rst", "6 Stage times"),
+}
+
+
+def report_figures():
+    """The figure files of rule report_html, each wrapped for Snakemake's report."""
+    figures = [report(f"reports/{{dataset}}/figures/{name}.png", caption=f"../report/{caption}",
+                      category=category)
+               for name, (caption, category) in REPORT_FIGURES.items()]
+    figures += [report(f"reports/{{dataset}}/figures/decomposition_{s}.png",
+                       caption="../report/decomposition.rst", category="5 Region decomposition",
+                       subcategory=s)
+                for s in REGION_SETTINGS]
+    return figures
+
+
+def report_html_inputs(wildcards):
+    """Every stage output the report page shows (benchmark files are found by the script)."""
+    root = f"data/{wildcards.dataset}"
+    return {
+        "metrics": f"reports/{wildcards.dataset}/metrics.json",
+        "poses": f"{root}/poses.csv",
+        "features": f"{root}/features.parquet",
+        "fitted": f"{root}/poses.parquet",
+        "visibility": f"{root}/visibility.parquet",
+        "filtered": f"{root}/visibility_filtered.parquet",
+        "filter_stats": f"{root}/filter_stats.parquet",
+        "regions": [f"{root}/regions/{s}.parquet" for s in REGION_SETTINGS],
+    }

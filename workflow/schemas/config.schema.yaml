@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: landmarkdb pipeline configuration (config.yaml)
 type: object
 additionalProperties: false
-required: [dataset, render, features, pose_graph, classes, filter, poses, simulate]
+required: [dataset, render, features, pose_graph, classes, filter, regions, poses, simulate]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -181,6 +181,21 @@ properties:
       block: {type: integer, minimum: 1}
       trim_min_neighbours: {type: integer, minimum: 0, maximum: 8}
       trim_include_self: {type: boolean}
+  regions:
+    type: object
+    additionalProperties: false
+    required: [algorithms, k, eps, delta, seed, phi]
+    properties:
+      algorithms:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, pattern: "^[A-Za-z0-9.+-]+$"}
+      k: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
+      eps: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0}}
+      delta: {type: integer, minimum: 0}
+      seed: {type: integer, minimum: 0}
+      phi: {type: number, exclusiveMinimum: 0, maximum: 1}
   pose_graph:
     type: object
     additionalProperties: false
@@ -213,7 +228,7 @@ properties:
       pairs:
         type: object
         additionalProperties: false
-        required: [min_correspondences, max_partners, method, threshold_px, confidence, max_iterations, sigma0_px]
+        required: [min_correspondences, max_partners, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
         properties:
           min_correspondences: {type: integer, minimum: 5}
           max_partners: {type: integer, minimum: 0}
@@ -222,6 +237,7 @@ properties:
           confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
           max_iterations: {type: integer, minimum: 1}
           sigma0_px: {$ref: "#/$defs/positive"}
+          homography_ratio: {type: number, exclusiveMinimum: 0}
       rotation:
         type: object
         additionalProperties: false

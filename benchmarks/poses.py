@@ -1,0 +1,135 @@
+"""Our pose fit against COLMAP's mappers on the same features and matches, timed one after another.
+
+Reads a dataset that has been through the classes stage (data/<dataset>/classes.parquet,
+features.parquet, poses.csv, camera.yaml, and gt/cameras.parquet for errors) and runs, in this
+process and without anything else of ours in parallel:
+
+1. ours: pairwise motion (robust E + homography hypotheses) and the rotation + translation fit;
+2. COLMAP: two-view verification of the same raw matches while writing its database, then
+   incremental mapping, then global mapping (each from its own copy of the database).
+
+The target compares end-to-end times from identical raw matches: ours = pairs + fit, COLMAP =
+verification + mapping; the parts are printed too. COLMAP's files go to a temporary folder.
+Parameters are those of config.yaml's ``poses`` section.
+
+    .venv/bin/python benchmarks/poses.py --dataset room
+    .venv/bin/python benchmarks/poses.py --dataset room-tiny --threads 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from landmarkdb.artifacts import read_parquet
+from landmarkdb.colmap_check import map_database, metric_poses, write_database
+from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.motion import HOMOGRAPHY, class_correspondences, estimate_pairs
+from landmarkdb.pose_fit import fit_poses
+from landmarkdb.pose_metrics import compare
+from landmarkdb.poses_tables import class_rows, keypoint_xy, read_truth
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--dataset", default="room")
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args()
+    cfg = yaml.safe_load((ROOT / "config.yaml").read_text())["poses"]
+    data = ROOT / "data" / args.dataset
+    poses = read_poses(data / "poses.csv")
+    camera = read_camera(data / "camera.yaml")
+    names = poses.column("image").to_pylist()
+    up = unique_poses(poses)
+    pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
+    xy = keypoint_xy(read_parquet(data / "features.parquet", ["image", "keypoint", "x", "y"]),
+                     names, "features.parquet")
+    img, kp, cls = class_rows(read_parquet(data / "classes.parquet", ["image", "keypoint", "class"]),
+                              names, "classes.parquet")
+    truth = None
+    if (data / "gt" / "cameras.parquet").exists():
+        truth = read_truth(read_parquet(data / "gt" / "cameras.parquet"), names, "gt")
+    p = cfg["pairs"]
+    rows, times = {}, {}
+
+    start = time.perf_counter()
+    corr = class_correspondences(img, kp, cls, pose_index, p["min_correspondences"],
+                                 p["max_partners"])
+    est = estimate_pairs(corr, xy, camera.K, method=p["method"], threshold_px=p["threshold_px"],
+                         confidence=p["confidence"], max_iters=p["max_iterations"],
+                         sigma0_px=p["sigma0_px"], homography_ratio=p["homography_ratio"],
+                         threads=args.threads)
+    times["ours_pairs"] = time.perf_counter() - start
+    rotation = dict(cfg["rotation"])
+    heading = rotation.pop("heading_sigma_deg")
+    hyp = dict(a=corr.a[est.pair], b=corr.b[est.pair], pair=est.pair,
+               homography=est.model == HOMOGRAPHY, q_b_from_a=est.q_b_from_a,
+               t_b_from_a=est.t_b_from_a, weight=est.weight[est.pair])
+    start = time.perf_counter()
+    fit = fit_poses(pose_index, np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
+                    camera.fx, hyp, heading_sigma_deg=heading, rotation=rotation,
+                    translation=cfg["translation"], rng=np.random.default_rng(cfg["seed"]))
+    times["ours_fit"] = time.perf_counter() - start
+    rows["ours"] = (fit.q_cam_from_world, fit.centres, fit.registered)
+
+    targets = np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y")),
+                    np.zeros(len(names))]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        (tmp / "images").mkdir()
+        matches = [np.c_[corr.matches(k)] for k in range(len(corr))]
+        start = time.perf_counter()
+        summary = write_database(tmp / "database.db", camera, names, xy, corr.a, corr.b, matches,
+                                 min_num_inliers=cfg["colmap"]["min_num_inliers"],
+                                 max_error_px=cfg["colmap"]["max_error_px"], seed=cfg["seed"])
+        times["colmap_database"] = time.perf_counter() - start
+        times["colmap_verify"] = summary["verify_seconds"]
+        for mapper in ("incremental", "global"):
+            db = tmp / f"{mapper}.db"
+            shutil.copyfile(tmp / "database.db", db)
+            rec, seconds = map_database(mapper, db, tmp / "images", tmp / mapper,
+                                        threads=args.threads, seed=cfg["seed"])
+            times[f"colmap_{mapper}_map"] = seconds
+            rows[f"colmap_{mapper}"] = metric_poses(rec, names, targets)
+
+    total = {"ours": times["ours_pairs"] + times["ours_fit"],
+             "colmap_incremental": times["colmap_verify"] + times["colmap_incremental_map"],
+             "colmap_global": times["colmap_verify"] + times["colmap_global_map"]}
+    print(f"{args.dataset}: {len(names)} images, {len(corr)} candidate pairs, "
+          f"{len(est.pair)} motion hypotheses, threads={args.threads}")
+    print(f"{'method':<20}{'registered':>11}{'rot med °':>11}{'rot max °':>11}{'pos med m':>11}"
+          f"{'seconds':>10}")
+    report = {"dataset": args.dataset, "images": len(names), "pairs": len(corr),
+              "times": times, "methods": {}}
+    for method, (q, c, reg) in rows.items():
+        m = (compare(q, c, reg, *truth) if truth is not None
+             else {"registered": int(reg.sum()), "rot_err_deg_median": None,
+                   "rot_err_deg_max": None, "pos_err_m_median": None})
+        m["seconds"] = total[method]
+        report["methods"][method] = m
+        fmt = lambda x, f: "n/a" if x is None else format(x, f)  # noqa: E731
+        print(f"{method:<20}{m['registered']:>11}{fmt(m['rot_err_deg_median'], '.3f'):>11}"
+              f"{fmt(m['rot_err_deg_max'], '.3f'):>11}{fmt(m['pos_err_m_median'], '.4f'):>11}"
+              f"{m['seconds']:>10.1f}")
+    print("parts (s): " + ", ".join(f"{k} {v:.1f}" for k, v in times.items()))
+    speedup = total["colmap_incremental"] / total["ours"]
+    print(f"speed-up of ours over COLMAP incremental (end to end from the same matches): "
+          f"{speedup:.1f}x; mapping alone vs our fit alone: "
+          f"{times['colmap_incremental_map'] / times['ours_fit']:.1f}x")
+    report["speedup_vs_colmap_incremental"] = speedup
+    json.dump(report, sys.stderr, indent=1, default=float)
+    sys.stderr.write("\n")
+
+
+if __name__ == "__main__":
+    main()

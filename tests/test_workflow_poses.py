@@ -1,0 +1,64 @@
+"""End to end: the poses stage of the workflow on the room-tiny preset (fixture tiny_run)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pyarrow.parquet as pq
+import pycolmap
+
+from landmarkdb.artifacts import read_provenance
+from landmarkdb.dataset import read_poses
+from landmarkdb.poses_tables import CENTRE, QUAT_CFW
+
+METHODS = ["ours", "colmap_incremental", "colmap_global", "truth"]
+
+
+def test_pairs_and_poses_tables(tiny_run):
+    data = tiny_run / "data" / "room-tiny"
+    names = read_poses(data / "poses.csv").column("image").to_pylist()
+    pairs = pq.read_table(data / "pairs.parquet").to_pandas()
+    assert len(pairs) > 0 and (pairs.pose_a != pairs.pose_b).all()
+    assert set(pairs.model) <= {"essential", "homography"} and (pairs.weight >= 0).all()
+    first = pairs.drop_duplicates("pair")
+    assert (first.model == "essential").all()  # every pair leads with its essential matrix
+    assert (first.matches == first.keypoint_a.map(len)).all()
+    assert read_provenance(data / "pairs.parquet")["stage"] == "poses"
+
+    poses = pq.read_table(data / "poses.parquet").to_pandas()
+    assert sorted(poses.method.unique()) == sorted(METHODS)
+    assert all(poses[poses.method == m].image.tolist() == names for m in METHODS)
+    values = poses[QUAT_CFW + CENTRE].to_numpy()
+    reg = poses.registered.to_numpy()
+    assert np.isfinite(values[reg]).all() and np.isnan(values[~reg]).all()
+    q = poses.loc[reg, QUAT_CFW].to_numpy()
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
+    truth = pq.read_table(data / "gt" / "cameras.parquet").to_pandas()
+    t = poses[poses.method == "truth"]
+    assert np.allclose(t[CENTRE].to_numpy(), truth[CENTRE].to_numpy())
+    # measured on room-tiny (48 images of 320 x 240 px, ~28 inliers per pair): ours registers
+    # 32 images, COLMAP 12 (one heading); one heading's worth is the floor here
+    assert poses[poses.method == "ours"].registered.sum() >= 12
+
+
+def test_metrics_and_colmap_files(tiny_run):
+    data = tiny_run / "data" / "room-tiny"
+    metrics = json.loads((data / "metrics" / "poses.json").read_text())["poses"]
+    poses = pq.read_table(data / "poses.parquet").to_pandas()
+    for method in METHODS[:3]:
+        m = metrics[method]
+        assert m["reference"] == "truth" and m["seconds"] > 0
+        assert m["registered"] == poses[poses.method == method].registered.sum()
+        for key in ("rot_err_deg_median", "rot_err_deg_max", "pos_err_m_median"):
+            assert m[key] is None or m[key] >= 0
+    assert metrics["ours"]["seconds"] == metrics["ours"]["pair_seconds"] + metrics["ours"]["fit_seconds"]
+    db = pycolmap.Database.open(data / "colmap" / "database.db")
+    try:
+        assert db.num_images() == metrics["images"]
+        assert db.num_matched_image_pairs() == metrics["pairs"]["candidates"]
+    finally:
+        db.close()
+    for mapper in ("incremental", "global"):
+        models = list((data / "colmap" / mapper / "sparse").glob("*/images.bin"))
+        assert models or metrics[f"colmap_{mapper}"]["registered"] == 0

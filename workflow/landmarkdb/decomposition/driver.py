@@ -1,0 +1,78 @@
+"""The public entry point: ε-MORDP through the 0-MORDP reduction (SPEC §1.8).
+
+``decompose`` shrinks the visibility sets (SHRINK_VIS), runs one registered 0-MORDP algorithm on
+the reduced instance, removes redundant regions there (plain coverage is the right test on the
+0-instance; running it after B.2 is harmless and removes nothing, B.2 being already minimal), then
+dilates every region by ε (EXPAND_REGION). Hole groups found on the reduced instance are kept for
+the poses that the expanded regions still leave without an ε-ball inside a region.
+
+``ALGORITHMS`` maps a name to ``fn(world, k, delta, rng) -> Decomposition`` solving the
+0-instance ``world``; other solvers (e.g. an exact MILP) can be registered beside the thesis's six.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from functools import partial
+
+import numpy as np
+
+from ..errors import InputError
+from ..world import Decomposition, World
+from .growing import grow
+from .params import as_rng, check_delta, check_eps, check_k, check_phi
+from .reduction import eps_covered, expand_regions, shrink_visibility
+from .redundancy import eliminate_redundant
+from .shrinking import shrink_b, shrink_c
+
+Algorithm = Callable[[World, int, int, np.random.Generator], Decomposition]
+
+ALGORITHMS: dict[str, Algorithm] = {
+    "A.1": partial(grow, rule="A.1"),
+    "A.2": partial(grow, rule="A.2"),
+    "A.3": partial(grow, rule="A.3"),
+    "B.1": partial(shrink_b, purge=False),
+    "B.2": partial(shrink_b, purge=True),
+    "C": partial(shrink_c, phi=0.85),
+}
+
+
+def decompose(
+    world: World,
+    algorithm: str,
+    k: int,
+    eps: int = 0,
+    delta: int = 0,
+    rng: np.random.Generator | int | None = None,
+    phi: float = 0.85,
+) -> Decomposition:
+    """An ε-overlapping decomposition of the k-coverable poses with k-feature landmarks.
+
+    ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is used by "C" only.
+    """
+    if algorithm not in ALGORITHMS:
+        raise InputError("algorithm", f"unknown {algorithm!r}; choose from {', '.join(ALGORITHMS)}")
+    k, eps, delta = check_k(k), check_eps(eps), check_delta(delta)
+    solve = ALGORITHMS[algorithm]
+    if algorithm == "C":
+        solve = partial(shrink_c, phi=check_phi(phi))
+    reduced = shrink_visibility(world, eps)
+    dec = eliminate_redundant(solve(reduced, k, delta, as_rng(rng)), world.n_poses)
+    return expand(world, dec, eps)
+
+
+def expand(world: World, decomposition: Decomposition, eps: int) -> Decomposition:
+    """Map a 0-solution of the reduced instance back to the original (Theorem 4.2)."""
+    if eps == 0:
+        return decomposition
+    regions = expand_regions(world, decomposition.regions, eps)
+    if not decomposition.holes:
+        return Decomposition(regions, decomposition.features)
+    still_open = ~eps_covered(world, regions, eps)
+    holes, hole_features = [], []
+    for h, lm in zip(decomposition.holes, decomposition.hole_features):
+        h = h[still_open[h]]
+        if len(h):
+            holes.append(h)
+            hole_features.append(lm)
+    return Decomposition(regions, decomposition.features, holes, hole_features)

@@ -1,0 +1,312 @@
+"""Exact minimum decompositions for small worlds: set cover over all candidate regions as a MILP.
+
+Candidates. Every valid region R (connected, |common(R)| ≥ k) lies inside one connected component
+of area(L) = ∩_{f ∈ L} A_f for any k-subset L ⊆ common(R), and such a component is itself a valid
+region. So the components of area(L) over all k-subsets L are a complete candidate family: some
+minimum cover uses only them. They are enumerated by a depth-first search over connected pose sets
+P, starting from the components of the single areas A_f; a child of P is a component of P ∩ A_f
+for a feature f seen somewhere but not everywhere in P. A node with |common(P)| ≥ k is emitted and
+not expanded: its descendants are subsets of it. Nodes are memoised by a 128-bit hash of their
+pose set (the subtree of P does not depend on the path to P); a hash collision, probability about
+N²/2^128 for N nodes, would only drop a subtree. Emitted sets that are strict subsets of another
+emitted set are then dropped: a minimum cover never needs a region contained in another candidate.
+
+MILP. Minimise Σ x_c subject to Σ_{c ∋ v} x_c ≥ 1 for every k-coverable pose v, x binary
+(``scipy.optimize.milp``, HiGHS) with a time limit; the status says honestly whether the optimum
+was proven. This is the δ = 0 problem (a complete cover of V_k): holes are not allowed, so the
+optimum is comparable with every algorithm run at δ = 0. For ε > 0 the reduced instance is solved
+and expanded (SPEC §1.6, the reduction preserves optimality).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit, types
+from numba.typed import Dict, List
+from scipy.optimize import Bounds, LinearConstraint, milp
+
+from ..errors import InputError
+from ..world import Decomposition, World
+from . import _kernels
+from .incidence import Incidence, flatten
+from .params import check_eps, check_k
+from .reduction import shrink_visibility
+
+_KEY = types.UniTuple(types.uint64, 2)
+
+
+@njit(cache=True)
+def _mix(x, salt):
+    """splitmix64 of ``x`` xor ``salt``: a fixed, well-spread 64-bit key per pose."""
+    z = (np.uint64(x) ^ salt) + np.uint64(0x9E3779B97F4A7C15)
+    z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return z ^ (z >> np.uint64(31))
+
+
+@njit(cache=True)
+def _hash(poses):
+    a = np.uint64(0)
+    b = np.uint64(len(poses))
+    for v in poses:
+        a ^= _mix(v, np.uint64(0x1234567))
+        b += _mix(v, np.uint64(0x7654321))
+    return (a, b)
+
+
+@njit(cache=True)
+def _subset(a, b):
+    """Whether sorted ``a`` is a subset of sorted ``b``."""
+    if len(a) > len(b):
+        return False
+    j = 0
+    for x in a:
+        while j < len(b) and b[j] < x:
+            j += 1
+        if j == len(b) or b[j] != x:
+            return False
+        j += 1
+    return True
+
+
+@njit(cache=True)
+def _grow(a, size):
+    out = np.empty(max(size, 2 * len(a)), dtype=a.dtype)
+    out[:len(a)] = a
+    return out
+
+
+@njit(cache=True)
+def _enumerate(k, inc_arrays, node_limit):
+    """Candidate components (see module docstring) as a list; and the nodes expanded, or -1 if
+    ``node_limit`` nodes were expanded before the search finished.
+
+    A node inside an already emitted set is skipped: everything it could emit lies inside that
+    set. The stack is last-in first-out, so large sets are emitted early and prune their siblings.
+    """
+    adj_ptr, adj_idx, vis_ptr, vis_idx, feat_ptr, feat_idx = inc_arrays
+    n = len(adj_ptr) - 1
+    m = len(feat_ptr) - 1
+    seen = Dict.empty(key_type=_KEY, value_type=types.int64)
+    stack = List.empty_list(types.int32[::1])
+    out = List.empty_list(types.int32[::1])
+    head = np.full(n, -1, dtype=np.int64)  # emitted sets containing each pose, as linked lists
+    n_in = np.zeros(n, dtype=np.int64)
+    nxt = np.empty(1024, dtype=np.int64)
+    owner = np.empty(1024, dtype=np.int64)
+    n_ent = 0
+    mark = np.full(n, -1, dtype=np.int64)
+    in_f = np.full(n, -1, dtype=np.int64)
+    queue = np.empty(n, dtype=np.int32)
+    cnt = np.zeros(m, dtype=np.int64)
+    touched = np.empty(m, dtype=np.int32)
+    stamp = 0
+    for f in range(m):  # roots: components of the single areas
+        members = feat_idx[feat_ptr[f]:feat_ptr[f + 1]].copy()
+        if len(members) == 0:
+            continue
+        starts = _kernels.label_components(members, adj_ptr, adj_idx, mark, stamp, queue)
+        stamp += 2
+        for c in range(len(starts) - 1):
+            stack.append(np.sort(queue[starts[c]:starts[c + 1]]))
+    nodes = 0
+    while len(stack) > 0:
+        p = stack.pop()
+        key = _hash(p)
+        if key in seen:
+            continue
+        seen[key] = 1
+        rare = p[0]
+        for v in p:
+            if n_in[v] < n_in[rare]:
+                rare = v
+        covered = False
+        e = head[rare]
+        while e >= 0 and not covered:
+            covered = _subset(p, out[owner[e]])
+            e = nxt[e]
+        if covered:
+            continue
+        nodes += 1
+        if nodes > node_limit:
+            return out, -1
+        n_t = 0
+        for v in p:
+            for q in range(vis_ptr[v], vis_ptr[v + 1]):
+                g = vis_idx[q]
+                if cnt[g] == 0:
+                    touched[n_t] = g
+                    n_t += 1
+                cnt[g] += 1
+        n_common = 0
+        for i in range(n_t):
+            if cnt[touched[i]] == len(p):
+                n_common += 1
+        if n_common >= k:
+            c_id = len(out)
+            out.append(p)
+            if n_ent + len(p) > len(nxt):
+                nxt = _grow(nxt, n_ent + len(p))
+                owner = _grow(owner, n_ent + len(p))
+            for v in p:
+                nxt[n_ent] = head[v]
+                owner[n_ent] = c_id
+                head[v] = n_ent
+                n_in[v] += 1
+                n_ent += 1
+        else:
+            for i in range(n_t):
+                f = touched[i]
+                if cnt[f] == len(p):
+                    continue
+                for q in range(feat_ptr[f], feat_ptr[f + 1]):
+                    in_f[feat_idx[q]] = f
+                sub = np.empty(cnt[f], dtype=np.int32)
+                j = 0
+                for v in p:
+                    if in_f[v] == f:
+                        sub[j] = v
+                        j += 1
+                starts = _kernels.label_components(sub, adj_ptr, adj_idx, mark, stamp, queue)
+                stamp += 2
+                for c in range(len(starts) - 1):
+                    child = np.sort(queue[starts[c]:starts[c + 1]])
+                    if _hash(child) not in seen:
+                        stack.append(child)
+                for q in range(feat_ptr[f], feat_ptr[f + 1]):
+                    in_f[feat_idx[q]] = -1
+        for i in range(n_t):
+            cnt[touched[i]] = 0
+    return out, nodes
+
+
+@njit(cache=True)
+def _not_dominated(ptr, flat, n):
+    """Keep-mask: drop every set that is a strict subset of another set of the flat list.
+
+    Sets must be distinct. For each set, only the sets containing its rarest pose are tested.
+    """
+    d = len(ptr) - 1
+    inc_ptr, inc_idx = _kernels.transpose(ptr, flat, n)
+    size = np.diff(ptr)
+    mark = np.full(n, -1, dtype=np.int64)
+    keep = np.ones(d, dtype=np.bool_)
+    stamp = 0
+    for c in range(d):
+        rare = flat[ptr[c]]
+        for i in range(ptr[c], ptr[c + 1]):
+            v = flat[i]
+            if inc_ptr[v + 1] - inc_ptr[v] < inc_ptr[rare + 1] - inc_ptr[rare]:
+                rare = v
+        for q in range(inc_ptr[rare], inc_ptr[rare + 1]):
+            e = inc_idx[q]
+            if size[e] <= size[c]:
+                continue
+            stamp += 1
+            for i in range(ptr[e], ptr[e + 1]):
+                mark[flat[i]] = stamp
+            inside = True
+            for i in range(ptr[c], ptr[c + 1]):
+                if mark[flat[i]] != stamp:
+                    inside = False
+                    break
+            if inside:
+                keep[c] = False
+                break
+    return keep
+
+
+def not_dominated(regions: list[np.ndarray], n_poses: int) -> np.ndarray:
+    """Keep-mask over distinct pose sets: False for a set strictly inside another one."""
+    if not regions:
+        return np.zeros(0, dtype=bool)
+    ptr, flat = flatten(regions)
+    return _not_dominated(ptr, flat, n_poses)
+
+
+def candidate_regions(world: World, k: int, node_limit: int = 2_000_000) -> tuple[list[np.ndarray], bool]:
+    """The non-dominated components of k-feature intersections of a 0-instance.
+
+    Returns (sorted int64 pose arrays, complete); ``complete`` is False when the search stopped
+    after ``node_limit`` nodes, in which case the family may miss candidates.
+    """
+    k = check_k(k)
+    inc = Incidence.from_world(world)
+    arrays = (inc.adj_ptr, inc.adj_idx, inc.vis_ptr, inc.vis_idx, inc.feat_ptr, inc.feat_idx)
+    found, nodes = _enumerate(k, arrays, node_limit)
+    sets = [np.asarray(p, dtype=np.int64) for p in found]
+    keep = not_dominated(sets, inc.n_poses)
+    return [s for s, kept in zip(sets, keep) if kept], nodes >= 0
+
+
+@dataclass(frozen=True)
+class ExactResult:
+    """Outcome of :func:`solve_exact`.
+
+    status: "optimal" (proven), "time limit" (best cover found in time, ``bound`` its lower
+    bound), "candidate limit" (the candidate search stopped early: nothing proven, no solution)
+    or "infeasible time limit" (no cover found in time). decomposition is None without a solution.
+    regions: the number of regions of the solution; bound: HiGHS's proven lower bound.
+    """
+
+    decomposition: Decomposition | None
+    status: str
+    regions: int | None
+    bound: float | None
+    candidates: int
+    candidate_seconds: float
+    milp_seconds: float
+
+
+def _landmark(common: np.ndarray, area_sizes: np.ndarray, k: int) -> np.ndarray:
+    """k features of the common set: largest visibility areas first, ties by smallest id."""
+    order = np.lexsort((common, -area_sizes[common]))
+    return np.sort(common[order[:k]]).astype(np.int64)
+
+
+def solve_exact(
+    world: World, k: int, eps: int = 0, time_limit: float = 60.0, node_limit: int = 2_000_000
+) -> ExactResult:
+    """A minimum complete ε-overlapping decomposition of the k-coverable poses (δ = 0)."""
+    k, eps = check_k(k), check_eps(eps)
+    if not time_limit > 0:
+        raise InputError("time_limit", f"must be > 0 seconds, got {time_limit!r}")
+    from .driver import expand  # driver imports the algorithm registry; avoid a cycle
+
+    reduced = shrink_visibility(world, eps)
+    inc = Incidence.from_world(reduced)
+    need = inc.degrees >= k
+    start = time.perf_counter()
+    cands, complete = candidate_regions(reduced, k, node_limit)
+    cand_s = time.perf_counter() - start
+    if not complete:
+        return ExactResult(None, "candidate limit", None, None, len(cands), cand_s, 0.0)
+    if not need.any():
+        return ExactResult(Decomposition([], []), "optimal", 0, 0.0, 0, cand_s, 0.0)
+    ptr, flat = flatten(cands)
+    cover = sp.csr_array((np.ones(len(flat)), flat, ptr), shape=(len(cands), inc.n_poses)).T.tocsr()
+    rows = np.flatnonzero(need)
+    start = time.perf_counter()
+    res = milp(np.ones(len(cands)), integrality=np.ones(len(cands)), bounds=Bounds(0, 1),
+               constraints=LinearConstraint(cover[rows], lb=1, ub=np.inf),
+               options={"time_limit": float(time_limit), "disp": False})
+    milp_s = time.perf_counter() - start
+    bound = getattr(res, "mip_dual_bound", None)
+    if res.x is None:
+        return ExactResult(None, "infeasible time limit", None, bound, len(cands), cand_s, milp_s)
+    chosen = np.flatnonzero(res.x > 0.5)
+    area_sizes = inc.area_sizes
+    regions, features = [], []
+    for c in chosen:
+        region = cands[c]
+        common = np.asarray(
+            _kernels.common_of(region.astype(np.int32), inc.vis_ptr, inc.vis_idx), dtype=np.int64)
+        regions.append(region)
+        features.append(_landmark(common, area_sizes, k))
+    dec = expand(world, Decomposition(regions, features), eps)
+    status = "optimal" if res.status == 0 else "time limit"
+    return ExactResult(dec, status, len(regions), bound, len(cands), cand_s, milp_s)

@@ -1,0 +1,136 @@
+"""Our pose estimate from pairwise motions: rotation fit, then translation fit, then metric frame.
+
+From the pair hypotheses (a, b) with R^(ab) = cam_b_from_cam_a and unit t^(ab) (SPEC §3.2):
+R_ab = (R^(ab))ᵀ feeds the rotation fit (``rotation_fit``), and the direction from c_a to c_b
+in camera a, t_ab = −(R^(ab))ᵀ t^(ab), of the hypothesis the rotation fit kept, rotated into
+the world by the fitted R_a, feeds the translation fit over pose nodes (``translation_fit``:
+the images of one pose share one position). The result, in the frame of the first camera and at
+arbitrary scale, is brought onto the nominal positions (x, y, 0) of poses.csv by a similarity,
+so z is the height above the plane of the nominal grid. An image is registered when both its
+orientation and its pose's position are; with fewer than three positions (no similarity to fit)
+nothing is.
+
+Heading prior: the images of one pose see disjoint parts of the room when their headings differ
+by more than the field of view, so image pairs alone often leave one rotation component per
+heading. The nominal yaw of poses.csv links them: every two images of one pose get a prior pair
+R_ab = R(yaw_a)ᵀ R(yaw_b) of level cameras (OpenCV camera axes, world z up), never dropped by
+the robust loop, with weight 1 / (f σ_h)² (f focal length in pixels, σ_h = heading_sigma_deg in
+radians). A pair with n inliers at σ px constrains its rotation to about σ / (f √n) rad, so its
+weight ρ n / σ² is also about 1 / (f² var θ): both kinds of weight are inverse variances. With
+σ_h of a degree the prior only matters where images give no link; the relative rotation of two
+heading groups is then the average of the nominal offsets over all poses (with 1° of heading
+jitter per image, about 1.4° / √poses). heading_sigma_deg = 0 disables the prior.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import quaternion as quat
+from .alignment import align_similarity, transform_poses
+from .rotation_fit import fit_rotations
+from .translation_fit import fit_positions, world_directions
+
+
+@dataclass(frozen=True)
+class PoseFit:
+    """Per image: cam_from_world quaternion (w-first), centre, registered; plus diagnostics."""
+
+    q_cam_from_world: np.ndarray
+    centres: np.ndarray
+    registered: np.ndarray
+    diagnostics: dict
+
+
+def level_world_from_cam(yaw_deg: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) world_from_cam of level OpenCV cameras (x right, y down, z forward) at yaw
+    (degrees from +x towards +y) in a z-up world."""
+    y = np.radians(np.asarray(yaw_deg, dtype=np.float64))
+    c, s, z = np.cos(y), np.sin(y), np.zeros_like(y)
+    right, down, forward = np.c_[s, -c, z], np.c_[z, z, z - 1.0], np.c_[c, s, z]
+    return np.stack([right, down, forward], axis=-1)
+
+
+def heading_prior_pairs(pose_of_image: np.ndarray, yaw_deg: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every pair (a < b) of images of one pose and its nominal R_ab (w-first quaternion)."""
+    a, b = np.triu_indices(len(pose_of_image), k=1)
+    same = pose_of_image[a] == pose_of_image[b]
+    a, b = a[same], b[same]
+    R = level_world_from_cam(yaw_deg)
+    q_ab = quat.from_matrix(np.einsum("kji,kjl->kil", R[a], R[b]))  # R_aᵀ R_b
+    return a, b, q_ab
+
+
+def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.ndarray,
+              focal_px: float, hypotheses: dict[str, np.ndarray], *, heading_sigma_deg: float,
+              rotation: dict, translation: dict, rng: np.random.Generator) -> PoseFit:
+    """Fit all image poses from the pair hypotheses with weight > 0 (plus the heading prior).
+
+    pose_of_image (n,) pose index per image; nominal_xy (n_poses, 2) nominal positions (m);
+    yaw_deg (n,) nominal headings; hypotheses: one row per motion hypothesis with keys a, b
+    (images), pair (id shared by the hypotheses of one pair), homography (bool), q_b_from_a,
+    t_b_from_a, weight (the pair's); rotation: {max_residual_deg, robust_rounds, tol,
+    max_iterations}; translation: {max_residual_deg, robust_rounds, parallel_deg}.
+    """
+    n = len(pose_of_image)
+    n_poses = len(nominal_xy)
+    h = hypotheses
+    ok = (h["weight"] > 0) & np.all(np.isfinite(h["q_b_from_a"]), axis=1)
+    a, b, w, pair = h["a"][ok], h["b"][ok], h["weight"][ok], h["pair"][ok]
+    q_ab = quat.conjugate(h["q_b_from_a"][ok])  # R_ab = (R^(ab))ᵀ
+    if heading_sigma_deg > 0:
+        prior_a, prior_b, prior_q = heading_prior_pairs(pose_of_image, yaw_deg)
+        prior_w = np.full(len(prior_a), (focal_px * np.radians(heading_sigma_deg)) ** -2)
+    else:
+        prior_a = prior_b = np.zeros(0, dtype=np.int64)
+        prior_q, prior_w = np.zeros((0, 4)), np.zeros(0)
+    fixed = np.r_[np.zeros(len(a), dtype=bool), np.ones(len(prior_a), dtype=bool)]
+    rot = fit_rotations(n, np.r_[a, prior_a], np.r_[b, prior_b], np.r_[q_ab, prior_q],
+                        np.r_[w, prior_w], max_residual_deg=rotation["max_residual_deg"],
+                        robust_rounds=rotation["robust_rounds"], tol=rotation["tol"],
+                        max_iterations=rotation["max_iterations"], fixed=fixed,
+                        group=np.r_[pair, pair.max(initial=-1) + 1 + np.arange(len(prior_a))])
+    R_ba = quat.to_matrix(h["q_b_from_a"][ok])
+    t_cam_a = -np.einsum("kji,kj->ki", R_ba, h["t_b_from_a"][ok])  # −(R^(ab))ᵀ t^(ab)
+    use = rot.kept[: len(a)]
+    T = world_directions(rot.q_world_from_cam, a[use], t_cam_a[use])
+    u, v = pose_of_image[a[use]], pose_of_image[b[use]]
+    tra = fit_positions(n_poses, u, v, T, w[use],
+                        max_residual_deg=translation["max_residual_deg"],
+                        robust_rounds=translation["robust_rounds"],
+                        parallel_deg=translation["parallel_deg"], rng=rng)
+    nodes = tra.registered
+    registered = rot.registered & nodes[pose_of_image]
+    q_cfw = quat.conjugate(rot.q_world_from_cam)
+    centres = tra.positions[pose_of_image]
+    s = float("nan")
+    if nodes.sum() >= 3:  # a similarity onto the nominal grid needs three positions
+        target = np.c_[nominal_xy, np.zeros(n_poses)]
+        s, R, t = align_similarity(tra.positions[nodes], target[nodes])
+        q_cfw, centres = transform_poses(q_cfw, centres, s, R, t)
+    else:
+        registered[:] = False
+    q_cfw[~registered] = np.nan
+    centres[~registered] = np.nan
+    diagnostics = {
+        "pairs_used": int(len(np.unique(pair))),
+        "hypotheses_used": int(ok.sum()),
+        "pairs_kept_rotation": int(use.sum()),
+        "homographies_kept_rotation": int(np.count_nonzero(use & h["homography"][ok])),
+        "heading_prior_pairs": int(len(prior_a)),
+        "pairs_kept_translation": int(tra.kept.sum()),
+        "rotation_residual_deg_median": _nanmedian(rot.residual_deg[: len(a)][use]),
+        "direction_residual_deg_median": _nanmedian(tra.residual_deg[tra.kept]),
+        "rotation_iterations": rot.iterations,
+        "singular_value_ratio": tra.singular_ratio,
+        "poses_registered": int(nodes.sum()),
+        "scale_m_per_unit": s,
+    }
+    return PoseFit(q_cfw, centres, registered, diagnostics)
+
+
+def _nanmedian(x: np.ndarray) -> float | None:
+    return float(np.median(x)) if len(x) else None

@@ -1,0 +1,63 @@
+"""Errors of estimated camera poses against a reference (ground truth or another method).
+
+The estimate is first brought into the reference's frame by the similarity that best maps its
+centres onto the reference centres (over images registered by both), the usual way to compare
+reconstructions whose gauge is arbitrary. Rotation error: angle of R_est R_refᵀ of the
+cam_from_world rotations; position error: distance between camera centres.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import quaternion as quat
+from .alignment import align_poses
+
+
+def compare(q_est: np.ndarray, c_est: np.ndarray, reg_est: np.ndarray, q_ref: np.ndarray,
+            c_ref: np.ndarray, reg_ref: np.ndarray) -> dict[str, float | int]:
+    """registered (count), rot_err_deg_median/max and pos_err_m_median over common images."""
+    common = reg_est & reg_ref
+    out: dict[str, float | int] = {"registered": int(reg_est.sum()), "compared": int(common.sum())}
+    if common.sum() < 3:
+        return out | {"rot_err_deg_median": None, "rot_err_deg_max": None,
+                      "pos_err_m_median": None}
+    q, c = align_poses(q_est, c_est, common, c_ref)
+    rot = quat.angle_deg(q[common], q_ref[common])
+    pos = np.linalg.norm(c[common] - c_ref[common], axis=1)
+    return out | {"rot_err_deg_median": float(np.median(rot)), "rot_err_deg_max": float(rot.max()),
+                  "pos_err_m_median": float(np.median(pos))}
+
+
+ESTIMATES = ("ours", "colmap_incremental", "colmap_global")
+
+
+def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+                  timings: dict[str, dict]) -> dict:
+    """The ``poses`` metrics section: per method its errors, registered count and seconds.
+
+    Errors are against "truth" when it is among ``methods``; otherwise ours and COLMAP's global
+    model are compared with COLMAP's incremental model, and that one with ours. ``seconds`` is
+    the time from the same matches to poses: ours = pair estimation + fit, COLMAP = its two-view
+    verification + mapping (the parts are reported too).
+    """
+    out: dict = {"images": int(len(next(iter(methods.values()))[2]))}
+    for m in ESTIMATES:
+        ref = "truth" if "truth" in methods else ("ours" if m == "colmap_incremental"
+                                                  else "colmap_incremental")
+        out[m] = compare(*methods[m], *methods[ref]) | {"reference": ref}
+    pairs, database = timings["pairs"], timings["colmap_database"]
+    ours = timings["ours"]
+    out["ours"] |= {"seconds": pairs["seconds"] + ours["fit_seconds"],
+                    "pair_seconds": pairs["seconds"]} | ours
+    for m in ESTIMATES[1:]:
+        t = timings[m]
+        out[m] |= {"seconds": database["verify_seconds"] + t["map_seconds"],
+                   "verify_seconds": database["verify_seconds"], "map_seconds": t["map_seconds"],
+                   "points3D": t["points3D"]}
+    out["pairs"] = {"candidates": pairs["candidates"], "estimated": pairs["estimated"],
+                    "inliers_median": pairs["inliers_median"],
+                    "colmap_verified": database["verified_pairs"]}
+    out["speedup_vs_colmap_incremental"] = (out["colmap_incremental"]["seconds"]
+                                            / out["ours"]["seconds"])
+    return out

@@ -1,0 +1,111 @@
+"""What the report is built from (already read by the script) and the small tables derived from it."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+
+from ..dataset import unique_poses
+from .maps import PoseGrid
+
+_SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
+_JOB_NUMBER = re.compile(r"_\d+$")
+STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks", "report")
+
+
+@dataclass(frozen=True)
+class ReportData:
+    """The stage outputs of one dataset.
+
+    metrics:   reports/<d>/metrics.json (the merged fragments).
+    poses:     poses.csv as read by :func:`landmarkdb.dataset.read_poses`.
+    features:  features.parquet, at least its ``image`` column (one row per keypoint).
+    fitted:    poses.parquet (every method; "truth" only for rendered presets).
+    filter_stats, visibility, visibility_filtered: the filter stage's input and outputs.
+    regions:   setting name (``<algorithm>_k<k>_e<eps>``) -> regions/<setting>.parquet.
+    benchmarks: benchmark file relative to data/<d>/benchmarks/ -> its ``s`` (wall seconds).
+    Any table may be None (a stage not run); its section then says so.
+    """
+
+    dataset: str
+    metrics: dict
+    poses: pa.Table
+    features: pa.Table | None = None
+    fitted: pa.Table | None = None
+    filter_stats: pa.Table | None = None
+    visibility: pa.Table | None = None
+    visibility_filtered: pa.Table | None = None
+    regions: Mapping[str, pa.Table] = field(default_factory=dict)
+    benchmarks: Mapping[str, float] = field(default_factory=dict)
+    connectivity: int = 4
+
+    def grid(self) -> PoseGrid:
+        u = unique_poses(self.poses)
+        return PoseGrid.from_arrays(u["pose"], u["grid_i"], u["grid_j"])
+
+    def has_truth(self) -> bool:
+        """Ground truth exists: a rendered preset (poses.parquet holds the "truth" method)."""
+        if self.fitted is not None and "truth" in set(self.fitted.column("method").to_pylist()):
+            return True
+        return any(isinstance(v, dict) and v.get("reference") == "truth"
+                   for v in self.metrics.get("poses", {}).values())
+
+
+def keypoints_per_image(poses: pa.Table, features: pa.Table) -> np.ndarray:
+    """Keypoints of every image of poses.csv, in its order (0 for an image without any)."""
+    counts = pc.value_counts(features.column("image"))
+    found = dict(zip(counts.field("values").to_pylist(), counts.field("counts").to_pylist()))
+    return np.array([found.get(name, 0) for name in poses.column("image").to_pylist()], dtype=np.int64)
+
+
+def parse_setting(name: str) -> tuple[str, int, int]:
+    """(algorithm, k, eps) of a setting name such as ``B.2_k4_e1``."""
+    m = _SETTING.match(name)
+    if not m:
+        raise ValueError(f"not a region setting name (<algorithm>_k<k>_e<eps>): {name!r}")
+    return m["algorithm"], int(m["k"]), int(m["eps"])
+
+
+def region_poses(table: pa.Table) -> list[np.ndarray]:
+    """The pose ids of each region of a regions/<setting>.parquet table, by region number."""
+    if table.num_rows == 0:
+        return []
+    region = np.asarray(table.column("region"))
+    pose = np.asarray(table.column("pose"))
+    order = np.lexsort((pose, region))
+    region, pose = region[order], pose[order]
+    _, starts = np.unique(region, return_index=True)
+    return np.split(pose, starts[1:])
+
+
+@dataclass(frozen=True)
+class TimeGroup:
+    """The benchmarked jobs of one rule: e.g. stage "features", job "chunk", 8 jobs."""
+
+    stage: str
+    job: str
+    jobs: int
+    total_s: float
+    max_s: float
+
+
+def stage_times(benchmarks: Mapping[str, float]) -> list[TimeGroup]:
+    """Group benchmark files by stage (their folder, or the file for top-level ones) and job (the
+    file name without a trailing job number), in pipeline order."""
+    groups: dict[tuple[str, str], list[float]] = {}
+    for path, seconds in benchmarks.items():
+        parts = path.removesuffix(".tsv").split("/")
+        stage = parts[0]
+        job = _JOB_NUMBER.sub("", "/".join(parts[1:])) if len(parts) > 1 else parts[0]
+        if stage == "regions":
+            job = "decompose"  # one file per setting; the settings are listed with the regions
+        groups.setdefault((stage, job), []).append(float(seconds))
+    rank = {s: n for n, s in enumerate(STAGE_ORDER)}
+    keys = sorted(groups, key=lambda k: (rank.get(k[0], len(rank)), k[0], k[1]))
+    return [TimeGroup(s, j, len(groups[s, j]), float(sum(groups[s, j])), float(max(groups[s, j])))
+            for s, j in keys]

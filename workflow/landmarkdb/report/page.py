@@ -1,0 +1,34 @@
+"""The dataset report: every section in pipeline order on one self-contained HTML page."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from . import html as h
+from . import sections
+from .data import ReportData
+
+SECTIONS = (sections.dataset_section, sections.classes_section, sections.poses_section,
+            sections.filtering_section, sections.regions_section, sections.landmarks_section,
+            sections.times_section, sections.raw_metrics_section)
+
+
+@dataclass(frozen=True)
+class Report:
+    """The page and its figures by name (the PNGs embedded in it, for writing out separately)."""
+
+    html: str
+    figures: dict[str, bytes]
+
+
+def build_report(data: ReportData) -> Report:
+    """Render every section of ``data`` into one page."""
+    parts, figures = [], {}
+    for make in SECTIONS:
+        section, figs = make(data)
+        parts.append(section)
+        figures.update(figs)
+    kind = "rendered preset with ground truth" if data.has_truth() else "dataset without ground truth"
+    subtitle = (f"{kind}: {data.poses.num_rows} images, "
+                f"{len(set(data.poses.column('pose').to_pylist()))} poses — landmarkdb pipeline report")
+    return Report(h.page(f"landmarkdb report: {data.dataset}", subtitle, parts), figures)

@@ -1,0 +1,205 @@
+"""Best fit of camera positions from pairwise translation directions ([D0] §6.1.4, SPEC §3.4–3.5).
+
+Nodes are positions: the images taken at one pose share one node, so a pair of images (i, j) at
+poses (u, v) gives the vector equation a_e T_e − (c_v − c_u) = 0, with T_e the unit direction
+from c_u to c_v in the world frame (the image's measured direction rotated by its fitted R_i)
+and a_e > 0 the unknown distance. With c_gauge = 0 the unknowns are
+x = (c_1, …, c_{n−1} without the gauge node, a_1, …, a_r), and the weighted homogeneous system
+W A x = 0 with ‖x‖ = 1 is solved by the smallest eigenvector of (WA)ᵀ(WA): shift-invert Lanczos
+(scipy.sparse.linalg.eigsh) at a tiny negative shift, which keeps the factorised matrix
+positive definite even when the system is exactly consistent. The sign is chosen so that most
+a_e are positive; the ratio of the two smallest singular values tells whether the null space is
+one-dimensional (a unique solution up to scale).
+
+Only nodes reached by the incremental construction of SPEC §3.5 are solved for (see
+``fit_positions``). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the solution by more than a
+threshold (or whose a_e came out negative) is dropped and the system solved again; the threshold
+schedule is the rotation fit's (halving from 2^(rounds−1) × max_residual_deg, then repeating at
+max_residual_deg until nothing changes). Nodes left without pairs, outside the largest
+component of the kept pairs or not reached incrementally are unregistered. The scale is arbitrary here; ``alignment.align_similarity``
+brings the centres onto known positions (the nominal grid of poses.csv).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import eigsh
+from scipy.spatial.transform import Rotation
+
+from .rotation_fit import largest_component
+
+
+@dataclass(frozen=True)
+class TranslationFit:
+    """Fitted node positions (arbitrary scale, gauge node at 0) and what the robust loop kept.
+
+    positions:       (n, 3); NaN for unregistered nodes.
+    registered:      (n,) bool.
+    kept:            (r,) bool, pairs used in the final solve.
+    magnitudes:      (r,) fitted a_e (NaN for pairs not used).
+    residual_deg:    (r,) angle between T_e and c_v − c_u at the solution (NaN if unregistered).
+    singular_ratio:  σ_2 / σ_1 of the two smallest singular values of WA (large = unique).
+    """
+
+    positions: np.ndarray
+    registered: np.ndarray
+    kept: np.ndarray
+    magnitudes: np.ndarray
+    residual_deg: np.ndarray
+    singular_ratio: float
+
+
+def world_directions(q_world_from_cam: np.ndarray, image: np.ndarray,
+                     t_cam: np.ndarray) -> np.ndarray:
+    """T_e = R_i t_ij: directions measured in camera ``image`` rotated into the world frame."""
+    R = Rotation.from_quat(q_world_from_cam[image], scalar_first=True)
+    return R.apply(t_cam)
+
+
+def system_matrix(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray,
+                  gauge: int) -> sp.csr_array:
+    """W A with rows 3k..3k+2 = √w_k (a_k T_k − c_v + c_u); the gauge node's columns dropped."""
+    r = len(u)
+    col = np.full(n, -1)
+    others = np.flatnonzero(np.arange(n) != gauge)
+    col[others] = 3 * np.arange(len(others))
+    n_c = 3 * (n - 1)
+    rows3 = 3 * np.arange(r)[:, None] + np.arange(3)  # (r, 3)
+    sw = np.sqrt(w)[:, None]
+    parts = [(rows3, np.broadcast_to(n_c + np.arange(r)[:, None], (r, 3)), sw * T)]
+    for node, sign in ((v, -1.0), (u, +1.0)):
+        ok = col[node] >= 0
+        parts.append((rows3[ok], col[node][ok, None] + np.arange(3),
+                      np.broadcast_to(sign * sw[ok], (ok.sum(), 3))))
+    rows = np.concatenate([p[0].ravel() for p in parts])
+    cols = np.concatenate([p[1].ravel() for p in parts])
+    vals = np.concatenate([np.asarray(p[2]).ravel() for p in parts])
+    return sp.csr_array((vals, (rows, cols)), shape=(3 * r, n_c + r))
+
+
+def solve_system(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray,
+                 gauge: int, rng: np.random.Generator
+                 ) -> tuple[np.ndarray, np.ndarray, float]:
+    """Positions (n, 3) with c_gauge = 0, magnitudes (r,), σ_2/σ_1 of the smallest singular values."""
+    WA = system_matrix(n, u, v, T, w, gauge)
+    M = (WA.T @ WA).tocsc()
+    dim = M.shape[0]
+    shift = -1e-9 * float(M.diagonal().mean())
+    k = min(2, dim - 1)
+    vals, vecs = eigsh(M, k=k, sigma=shift, which="LM", v0=rng.standard_normal(dim))
+    order = np.argsort(vals)
+    vals, vecs = np.clip(vals[order], 0.0, None), vecs[:, order]
+    x = vecs[:, 0]
+    a = x[3 * (n - 1):]
+    if np.count_nonzero(a < 0) > len(a) / 2:
+        x, a = -x, -a
+    pos = np.zeros((n, 3))
+    pos[np.arange(n) != gauge] = x[: 3 * (n - 1)].reshape(-1, 3)
+    # σ_2/σ_1, both floored at the shift: ≈ 1 for a 2-D null space, huge for an exact unique one
+    ratio = float(np.sqrt((vals[-1] - shift) / (vals[0] - shift))) if k == 2 else float("inf")
+    return pos, a, ratio
+
+
+def direction_residuals_deg(pos: np.ndarray, u: np.ndarray, v: np.ndarray,
+                            T: np.ndarray) -> np.ndarray:
+    """Angle between T_e and c_v − c_u (degrees; NaN where a node is unknown or c_u = c_v)."""
+    d = pos[v] - pos[u]
+    ang = np.degrees(np.arctan2(np.linalg.norm(np.cross(d, T), axis=1), np.sum(d * T, axis=1)))
+    return np.where(np.linalg.norm(d, axis=1) > 0, ang, np.nan)
+
+
+def fit_positions(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray, *,
+                  max_residual_deg: float, robust_rounds: int, parallel_deg: float,
+                  rng: np.random.Generator) -> TranslationFit:
+    """Robust weighted fit of n node positions from unit directions T_e (from node u_e to v_e).
+
+    Each solve covers only the nodes that the incremental construction (SPEC §3.5, started from
+    the heaviest kept pair) reaches within the largest component of the kept pairs: there the
+    solution is unique up to scale, whereas a node tied by parallel directions only would let
+    the null space grow and smear every position.
+    """
+    u, v = np.asarray(u, dtype=np.int64), np.asarray(v, dtype=np.int64)
+    T = np.asarray(T, dtype=np.float64)
+    w = np.asarray(w, dtype=np.float64)
+    if np.any(u == v):
+        raise ValueError("a pair links a node to itself")
+    if robust_rounds < 1:
+        raise ValueError("robust_rounds must be at least 1")
+    thresholds = [max_residual_deg * 2.0**k for k in reversed(range(robust_rounds))]
+    kept = np.all(np.isfinite(T), axis=1)
+    pos, a, ratio = np.full((n, 3), np.nan), np.full(len(u), np.nan), float("nan")
+    nodes = np.zeros(n, dtype=bool)
+    for k in range(2 * robust_rounds + 1):
+        comp = largest_component(n, u[kept], v[kept])
+        inner = kept & comp[u] & comp[v]
+        if not inner.any():
+            nodes[:] = False
+            pos[:], a[:] = np.nan, np.nan
+            break
+        order = np.flatnonzero(inner)
+        first = order[np.argmax(w[order])]
+        sel = np.r_[first, order[order != first]]
+        nodes = incrementally_solvable(n, u[sel], v[sel], T[sel], parallel_deg)
+        use = kept & nodes[u] & nodes[v]
+        idx = np.flatnonzero(nodes)
+        local = np.full(n, -1)
+        local[idx] = np.arange(len(idx))
+        lp, a_use, ratio = solve_system(len(idx), local[u[use]], local[v[use]], T[use], w[use],
+                                        0, rng)
+        pos = np.full((n, 3), np.nan)
+        pos[idx] = lp
+        a = np.full(len(u), np.nan)
+        a[use] = a_use
+        res = direction_residuals_deg(pos, u, v, T)
+        if k == 2 * robust_rounds:
+            break
+        new_kept = (res <= thresholds[min(k, robust_rounds - 1)]) & ~(a <= 0)
+        if k >= robust_rounds - 1 and np.array_equal(new_kept, kept):
+            break
+        kept = new_kept
+    kept &= nodes[u] & nodes[v]
+    res = direction_residuals_deg(pos, u, v, T)
+    return TranslationFit(pos, nodes, kept, a, res, ratio)
+
+
+def incrementally_solvable(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray,
+                           parallel_deg: float) -> np.ndarray:
+    """Nodes reachable by the thesis's incremental construction (SPEC §3.5), as a bool mask.
+
+    Start from the two nodes of the first pair; repeatedly add a node with measured directions
+    to at least two distinct nodes already in the set that are not parallel (their lines differ
+    by more than ``parallel_deg``). All True means the noise-free system has a unique solution
+    up to scale (sufficient, not necessary).
+    """
+    u, v = np.asarray(u, dtype=np.int64), np.asarray(v, dtype=np.int64)
+    inset = np.zeros(n, dtype=bool)
+    if len(u) == 0:
+        return inset
+    inset[[u[0], v[0]]] = True
+    # per node: the other node and the direction towards it
+    ends = np.concatenate([u, v])
+    others = np.concatenate([v, u])
+    dirs = np.concatenate([T, -T])
+    order = np.argsort(ends, kind="stable")
+    ends, others, dirs = ends[order], others[order], dirs[order]
+    ptr = np.searchsorted(ends, np.arange(n + 1))
+    cos_par = np.cos(np.radians(parallel_deg))
+    changed = True
+    while changed:
+        changed = False
+        for k in np.flatnonzero(~inset).tolist():
+            sl = slice(ptr[k], ptr[k + 1])
+            m = inset[others[sl]]
+            o, d = others[sl][m], dirs[sl][m]
+            if len(np.unique(o)) < 2:
+                continue
+            not_parallel = np.abs(d @ d.T) < cos_par
+            distinct = o[:, None] != o[None, :]
+            if np.any(not_parallel & distinct):
+                inset[k] = True
+                changed = True
+    return inset
+

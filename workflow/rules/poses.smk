@@ -1,0 +1,115 @@
+# Stage "poses": pairwise motion, our rotation and translation fit (thesis §6.1), and the COLMAP
+# cross-check on the same keypoints and matches. Pairs first (one job, threaded); then our fit
+# and the two COLMAP mappers run as independent jobs; a last job gathers poses.parquet and metrics.
+
+
+rule poses_pairs:
+    input:
+        classes="data/{dataset}/classes.parquet",
+        features="data/{dataset}/features.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+    output:
+        pairs="data/{dataset}/pairs.parquet",
+        summary="data/{dataset}/poses/pairs.json",
+    params:
+        pairs=config["poses"]["pairs"],
+    threads: workflow.cores
+    log:
+        "data/{dataset}/logs/poses/pairs.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/pairs.tsv"
+    script:
+        "../scripts/poses_pairs.py"
+
+
+rule poses_ours:
+    input:
+        pairs="data/{dataset}/pairs.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+    output:
+        poses="data/{dataset}/poses/ours.parquet",
+        summary="data/{dataset}/poses/ours.json",
+    params:
+        rotation=config["poses"]["rotation"],
+        translation=config["poses"]["translation"],
+        seed=config["poses"]["seed"],
+    log:
+        "data/{dataset}/logs/poses/ours.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/ours.tsv"
+    script:
+        "../scripts/poses_ours.py"
+
+
+rule poses_colmap_database:
+    input:
+        pairs="data/{dataset}/pairs.parquet",
+        features="data/{dataset}/features.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+    output:
+        database="data/{dataset}/colmap/database.db",
+        summary="data/{dataset}/poses/colmap_database.json",
+    params:
+        colmap=config["poses"]["colmap"],
+        seed=config["poses"]["seed"],
+    log:
+        "data/{dataset}/logs/poses/colmap_database.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/colmap_database.tsv"
+    script:
+        "../scripts/poses_colmap_database.py"
+
+
+rule poses_colmap_map:
+    input:
+        database="data/{dataset}/colmap/database.db",
+        images="data/{dataset}/images",
+        poses="data/{dataset}/poses.csv",
+    output:
+        model=directory("data/{dataset}/colmap/{mapper}"),
+        poses="data/{dataset}/poses/colmap_{mapper}.parquet",
+        summary="data/{dataset}/poses/colmap_{mapper}.json",
+    wildcard_constraints:
+        mapper="incremental|global",
+    params:
+        seed=config["poses"]["seed"],
+    threads: workflow.cores
+    log:
+        "data/{dataset}/logs/poses/colmap_{mapper}.log",
+        colmap="data/{dataset}/logs/poses/colmap_{mapper}.colmap.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/colmap_{mapper}.tsv"
+    script:
+        "../scripts/poses_colmap_map.py"
+
+
+def poses_gather_inputs(wildcards):
+    root = f"data/{wildcards.dataset}"
+    inputs = {
+        "poses": f"{root}/poses.csv",
+        "pairs": f"{root}/poses/pairs.json",
+        "database": f"{root}/poses/colmap_database.json",
+        "ours": f"{root}/poses/ours.parquet",
+        "ours_summary": f"{root}/poses/ours.json",
+    }
+    for mapper in ("incremental", "global"):
+        inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
+        inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"
+    if is_preset(wildcards.dataset):
+        inputs["truth"] = f"{root}/gt/cameras.parquet"
+    return inputs
+
+
+rule poses_gather:
+    input:
+        unpack(poses_gather_inputs),
+    output:
+        poses="data/{dataset}/poses.parquet",
+        metrics="data/{dataset}/metrics/poses.json",
+    log:
+        "data/{dataset}/logs/poses/gather.log",
+    script:
+        "../scripts/poses_gather.py"

@@ -1,0 +1,38 @@
+"""Snakemake script of rule classes_gather: classes, visibility sets and counts from all match blocks."""
+
+import json
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.classes_tables import (classes_table, feature_poses, matches_from_table, pose_graph,
+                                       visibility_table)
+from landmarkdb.dataset import read_poses
+from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
+from landmarkdb.logs import log
+
+
+def main(snakemake):
+    inp, out, par = snakemake.input, snakemake.output, snakemake.params
+    poses = read_poses(inp.poses)
+    pose_ids, _ = pose_graph(poses, int(par.connectivity))
+    features = read_parquet(inp.features, columns=["image", "keypoint"])
+    feature_pose = feature_poses(features.column("image").to_numpy(zero_copy_only=False), poses,
+                                 pose_ids, inp.features)
+    matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
+    classes = equivalence_classes(feature_pose, matches)
+    counts = summary(classes, feature_pose, len(pose_ids))
+    counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),
+                  one_way_matches=len(matches.one_way))
+    for key, value in counts.items():
+        log.info("%s: %s", key, value)
+    params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity}
+    inputs = {"features": inp.features, "poses": inp.poses}
+    write_parquet(classes_table(features, pose_ids, feature_pose, classes), out.classes,
+                  stage="classes", params=params, inputs=inputs)
+    pose_index, class_id = visibility_pairs(feature_pose, classes.class_id)
+    write_parquet(visibility_table(pose_ids, pose_index, class_id), out.visibility, stage="classes",
+                  params=params, inputs=inputs)
+    write_text(out.metrics, json.dumps({"classes": counts}, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

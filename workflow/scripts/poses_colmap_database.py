@@ -1,0 +1,27 @@
+"""Snakemake script of rule poses_colmap_database: our keypoints and matches as a COLMAP database."""
+
+import json
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_text
+from landmarkdb.colmap_check import write_database
+from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.logs import log
+from landmarkdb.poses_tables import keypoint_xy, read_pairs
+
+
+def main(snakemake):
+    inp, out, par = snakemake.input, snakemake.output, snakemake.params
+    names = read_poses(inp.poses).column("image").to_pylist()
+    camera = read_camera(inp.camera)
+    xy = keypoint_xy(read_parquet(inp.features, columns=["image", "keypoint", "x", "y"]), names,
+                     inp.features)
+    pairs = read_pairs(read_parquet(inp.pairs), names, inp.pairs)
+    summary = write_database(out.database, camera, names, xy, pairs["pair_a"], pairs["pair_b"],
+                             pairs["matches"], min_num_inliers=par.colmap["min_num_inliers"],
+                             max_error_px=par.colmap["max_error_px"], seed=par.seed)
+    log.info("%s", summary)
+    write_text(out.summary, json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

@@ -1,0 +1,61 @@
+"""Snakemake script of rule poses_colmap_map: COLMAP's incremental or global mapper on our matches.
+
+The mapper writes to its database, so it works on a copy inside its own output folder
+(colmap/<mapper>/database.db beside the models in colmap/<mapper>/sparse/<k>/); COLMAP's own
+log goes to the rule's second log file (<rule log>.colmap.log).
+"""
+
+import contextlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from landmarkdb import stage
+from landmarkdb.artifacts import write_parquet, write_text
+from landmarkdb.colmap_check import map_database, metric_poses
+from landmarkdb.dataset import read_poses
+from landmarkdb.logs import log
+from landmarkdb.poses_tables import poses_table
+
+
+@contextlib.contextmanager
+def stderr_to(path):
+    """Send file descriptor 2 (where COLMAP's C++ logging goes) to ``path``."""
+    saved = os.dup(2)
+    with open(path, "w") as fh:
+        os.dup2(fh.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+
+
+def main(snakemake):
+    inp, out, par = snakemake.input, snakemake.output, snakemake.params
+    mapper = snakemake.wildcards.mapper
+    poses = read_poses(inp.poses)
+    names = poses.column("image").to_pylist()
+    targets = np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y")),
+                    np.zeros(len(names))]
+    model = Path(out.model)
+    model.mkdir(parents=True, exist_ok=True)
+    database = model / "database.db"
+    shutil.copyfile(inp.database, database)
+    with stderr_to(snakemake.log.colmap):
+        rec, seconds = map_database(mapper, database, inp.images, model / "sparse",
+                                    threads=snakemake.threads, seed=par.seed)
+    q, c, reg = metric_poses(rec, names, targets)
+    summary = {"map_seconds": seconds, "registered": int(reg.sum()),
+               "points3D": rec.num_points3D() if rec is not None else 0}
+    log.info("%s", summary)
+    write_parquet(poses_table(f"colmap_{mapper}", names, q, c, reg), out.poses, stage="poses",
+                  params={"mapper": mapper, "seed": par.seed},
+                  inputs={"database": inp.database, "poses": inp.poses})
+    write_text(out.summary, json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

@@ -1,0 +1,36 @@
+"""Snakemake script of rule poses_gather: poses.parquet (every method) and the poses metrics."""
+
+import json
+
+import pyarrow as pa
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.dataset import read_poses
+from landmarkdb.logs import log
+from landmarkdb.pose_metrics import poses_metrics
+from landmarkdb.poses_tables import poses_table, read_method, read_truth
+
+
+def main(snakemake):
+    inp, out = snakemake.input, snakemake.output
+    names = read_poses(inp.poses).column("image").to_pylist()
+    methods = {m: read_method(read_parquet(inp[m]), names, inp[m])
+               for m in ("ours", "colmap_incremental", "colmap_global")}
+    if "truth" in inp.keys():
+        methods["truth"] = read_truth(read_parquet(inp.truth), names, inp.truth)
+    load = lambda path: json.loads(open(path).read())  # noqa: E731
+    timings = {"pairs": load(inp.pairs), "colmap_database": load(inp.database),
+               "ours": load(inp.ours_summary),
+               "colmap_incremental": load(inp.colmap_incremental_summary),
+               "colmap_global": load(inp.colmap_global_summary)}
+    metrics = poses_metrics(methods, timings)
+    for method, m in metrics.items():
+        log.info("%s: %s", method, m)
+    table = pa.concat_tables([poses_table(m, names, *methods[m]) for m in methods])
+    write_parquet(table, out.poses, stage="poses", params={},
+                  inputs={k: inp[k] for k in inp.keys()})
+    write_text(out.metrics, json.dumps({"poses": metrics}, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

@@ -1,0 +1,40 @@
+"""Snakemake script of rule poses_ours: the thesis's rotation and translation fit (SPEC §3.3-3.4)."""
+
+import json
+import time
+
+import numpy as np
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.logs import log
+from landmarkdb.pose_fit import fit_poses
+from landmarkdb.poses_tables import poses_table, read_pairs
+
+
+def main(snakemake):
+    inp, out, par = snakemake.input, snakemake.output, snakemake.params
+    poses = read_poses(inp.poses)
+    camera = read_camera(inp.camera)
+    names = poses.column("image").to_pylist()
+    up = unique_poses(poses)
+    pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
+    pairs = read_pairs(read_parquet(inp.pairs), names, inp.pairs)
+    rotation = dict(par.rotation)
+    heading_sigma = rotation.pop("heading_sigma_deg")
+    start = time.perf_counter()
+    fit = fit_poses(pose_index, np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
+                    camera.fx, pairs, heading_sigma_deg=heading_sigma, rotation=rotation,
+                    translation=dict(par.translation), rng=np.random.default_rng(par.seed))
+    summary = {"fit_seconds": time.perf_counter() - start, **fit.diagnostics}
+    log.info("%s", summary)
+    write_parquet(poses_table("ours", names, fit.q_cam_from_world, fit.centres, fit.registered),
+                  out.poses, stage="poses",
+                  params={"rotation": par.rotation, "translation": par.translation,
+                          "seed": par.seed},
+                  inputs={"pairs": inp.pairs, "poses": inp.poses, "camera": inp.camera})
+    write_text(out.summary, json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

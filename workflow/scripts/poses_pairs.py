@@ -1,0 +1,47 @@
+"""Snakemake script of rule poses_pairs: candidate image pairs and their robust relative motion."""
+
+import json
+import time
+
+import numpy as np
+
+from landmarkdb import stage
+from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.logs import log
+from landmarkdb.motion import HOMOGRAPHY, class_correspondences, estimate_pairs
+from landmarkdb.poses_tables import class_rows, keypoint_xy, pairs_table
+
+
+def main(snakemake):
+    inp, out, par = snakemake.input, snakemake.output, snakemake.params.pairs
+    poses = read_poses(inp.poses)
+    camera = read_camera(inp.camera)
+    names = poses.column("image").to_pylist()
+    pose_ids = np.asarray(poses.column("pose"))
+    pose_index = np.unique(pose_ids, return_inverse=True)[1]
+    xy = keypoint_xy(read_parquet(inp.features, columns=["image", "keypoint", "x", "y"]), names,
+                     inp.features)
+    img, kp, cls = class_rows(read_parquet(inp.classes, columns=["image", "keypoint", "class"]),
+                              names, inp.classes)
+    start = time.perf_counter()
+    corr = class_correspondences(img, kp, cls, pose_index, par["min_correspondences"],
+                                 par["max_partners"])
+    log.info("%d candidate pairs of %d images", len(corr), len(names))
+    est = estimate_pairs(corr, xy, camera.K, method=par["method"],
+                         threshold_px=par["threshold_px"], confidence=par["confidence"],
+                         max_iters=par["max_iterations"], sigma0_px=par["sigma0_px"],
+                         homography_ratio=par["homography_ratio"], threads=snakemake.threads)
+    seconds = time.perf_counter() - start
+    summary = {"candidates": len(corr), "estimated": int(np.count_nonzero(est.weight > 0)),
+               "homography_hypotheses": int(np.count_nonzero(est.model == HOMOGRAPHY)),
+               "inliers_median": float(np.median(est.inliers)) if len(corr) else None,
+               "seconds": seconds}
+    log.info("%s", summary)
+    write_parquet(pairs_table(names, pose_ids, corr, est), out.pairs, stage="poses", params=par,
+                  inputs={"classes": inp.classes, "features": inp.features, "poses": inp.poses,
+                          "camera": inp.camera})
+    write_text(out.summary, json.dumps(summary, indent=2, sort_keys=True) + "\n")
+
+
+stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

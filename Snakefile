@@ -16,6 +16,7 @@ include: "workflow/rules/poses.smk"
 include: "workflow/rules/filter.smk"
 include: "workflow/rules/regions.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/simulate.smk"
 
 
 rule all:
@@ -83,3 +84,14 @@ rule report:
     input:
         f"reports/{DATASET}/metrics.json",
         f"reports/{DATASET}/index.html",
+
+
+# The simulator experiment of thesis ch. 8 (not part of `all`): `snakemake --cores 2 simulate`.
+rule simulate:
+    localrule: True
+    input:
+        "data/sim/decompositions.parquet",
+        "reports/sim/tables.md",
+        "reports/sim/metrics.json",
+        "reports/sim/world.png",
+        "reports/sim/index.html",

@@ -177,7 +177,22 @@ simulate:
   eps: 1                      # overlap radius epsilon (graph hops; thesis: 1)
   delta: 9                    # largest tolerated hole (poses; thesis: 9)
   phi: 0.85                   # fraction parameter of Algorithm C (thesis: 0.85)
-  algorithms: [A.1, A.2, A.3, B.1, B.2, C]   # decomposition algorithms run on every world
+  algorithms: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]   # decomposition algorithms run on every world
+                              # (SC+LS: ours, not the thesis's; decomposition/ours.py)
+  extra_deltas: [0]           # further hole thresholds every algorithm runs at on every world
+                              # (0: complete cover of the k-coverable poses, comparable with the optimum)
+  worlds_per_chunk: 50        # worlds generated and decomposed per job (parallelism; >= 1)
+  optimum:                    # exact minimum (MILP over all candidate regions, delta 0) on windows:
+                              # whole worlds are far too large, so each of the first worlds gives the
+                              # poses inside one random square window (visibility sets unchanged)
+    worlds: 8                 # first worlds of each setting that get a window (0 = none)
+    window: 20                # window side (grid cells = poses; 20 at 0.5 m = 10 m x 10 m)
+    time_limit_s: 60          # HiGHS time limit per window (s); the status says if optimality was proven
+    node_limit: 2000000       # cap on the candidate search (nodes); beyond it: status "candidate limit"
+  plot:                       # reports/sim/world.png: one world with one decomposition
+    setting: rect-type1       # a name under simulate.settings
+    world: 0                  # world index within that setting
+    algorithm: B.2            # one of simulate.algorithms
   settings:
     # Setting 1: rectangular world, Type 1 features (thesis Table 8.4: 30 features per pose).
     rect-type1:

@@ -52,7 +52,7 @@ def main() -> None:
                               np.c_[feats.column("x"), feats.column("y")], np.asarray(feats.column("size")),
                               cam_poses)
     angle = np.asarray(feats.column("angle"))
-    dist = graph_distances(adj, limit=args.eps)
+    same = ct.true_pairs(truth, angle, fp, graph_distances(adj, limit=args.eps), args.eps, tol)
 
     t0 = time.perf_counter()
     pairs = pairs_within(adj, args.eps)
@@ -78,7 +78,7 @@ def main() -> None:
     for tau in sorted(args.taus):
         c = eq.equivalence_classes(fp, matches.within(tau))
         s = eq.summary(c, fp, len(pose_ids))
-        r = ct.evaluate(truth, angle, fp, c.class_id, dist, args.eps, tol)
+        r = ct.evaluate(truth, angle, fp, c.class_id, same, tol)
         ex = s["classes_excluded"]
         row = (tau, s["classes_retained_min2_poses"], s["classes_retained_min16_poses"],
                ex["asymmetric_match"], ex["two_features_one_pose"], ex["asymmetric_match+two_features_one_pose"],

@@ -53,7 +53,7 @@ def test_scores_on_a_hand_made_case():
     pose = np.array([0, 1, 2, 0, 1, 2, 0])
     class_id = np.array([0, 0, 0, 1, 1, 1, -1])
     dist = graph_distances(grid_adjacency(np.arange(3), np.zeros(3, int)))
-    s = ct.evaluate(t, np.zeros(7), pose, class_id, dist, 2, TOL)
+    s = ct.evaluate(t, np.zeros(7), pose, class_id, ct.true_pairs(t, np.zeros(7), pose, dist, 2, TOL), TOL)
     assert s["truth_classes_evaluated"] == 2
     assert s["purity"] == 0.5 and s["impure_classes"] == 1 and s["wrong_image_features"] == 1
     assert s["pairwise_precision"] == pytest.approx(4 / 6)  # class 1: (3,4) right, (3,5), (4,5) wrong
@@ -61,8 +61,7 @@ def test_scores_on_a_hand_made_case():
     assert s["true_pairs_within_eps"] == 6 and s["pairwise_recall"] == pytest.approx(4 / 6)
     assert s["repeated_texture_keypoints_retained"] == 1 and s["repeated_texture_classes_retained"] == 1
     assert s["purity_min16_poses"] is None
-    s1 = ct.evaluate(t, np.zeros(7), pose, class_id, graph_distances(
-        grid_adjacency(np.arange(3), np.zeros(3, int)), limit=1), 1, TOL)
+    s1 = ct.evaluate(t, np.zeros(7), pose, class_id, ct.true_pairs(t, np.zeros(7), pose, dist, 1, TOL), TOL)
     assert s1["true_pairs_within_eps"] == 4 and s1["pairwise_recall"] == pytest.approx(3 / 4)
 
 

@@ -13,10 +13,12 @@ import pyarrow as pa
 import pytest
 
 from conftest import snakemake
+from landmarkdb.errors import InputError
 from landmarkdb.filtering import FilterParams
 from landmarkdb.report import ReportData, build_report, sections
 from landmarkdb.report import html as h
 from landmarkdb.report.data import keypoints_per_image, parse_setting, region_poses, stage_times
+from landmarkdb.report.inputs import read_benchmarks, read_json
 from landmarkdb.report.maps import PoseGrid, decomposition_map
 from report_data import CLASSES_METRICS, TRUTH_METRICS, synthetic_data
 
@@ -180,6 +182,24 @@ def test_stage_times_group_jobs_in_pipeline_order():
     assert [(g.stage, g.job, g.jobs, g.total_s, g.max_s) for g in groups] == [
         ("render", "render", 1, 1.0, 1.0), ("features", "chunk", 2, 8.0, 5.0),
         ("classes", "gather", 1, 0.5, 0.5), ("regions", "decompose", 2, 6.0, 4.0)]
+    sim = stage_times({"decompose/rect-type1/1.tsv": 2.0, "worlds/rect-type1/0.tsv": 1.0,
+                       "decompose/rect-type1/0.tsv": 3.0})  # the simulator's chunk folders
+    assert [(g.stage, g.job, g.jobs, g.total_s) for g in sim] == [
+        ("worlds", "rect-type1", 1, 1.0), ("decompose", "rect-type1", 2, 5.0)]
+
+
+def test_benchmark_and_json_readers(tmp_path):
+    (tmp_path / "features").mkdir()
+    (tmp_path / "features" / "chunk_0.tsv").write_text("s\th:m:s\n2.5\t0:00:02\n3.5\t0:00:03\n")
+    (tmp_path / "render.tsv").write_text("s\th:m:s\n1.25\t0:00:01\n")
+    assert read_benchmarks(tmp_path) == {"features/chunk_0.tsv": 3.0, "render.tsv": 1.25}  # mean of repeats
+    assert read_benchmarks(tmp_path / "missing") == {}
+    (tmp_path / "bad.tsv").write_text("seconds\n1\n")
+    with pytest.raises(InputError, match="bad.tsv: a benchmark file needs a column 's'"):
+        read_benchmarks(tmp_path)
+    (tmp_path / "m.json").write_text("[1, 2]")
+    with pytest.raises(InputError, match="m.json: must hold a JSON object"):
+        read_json(tmp_path / "m.json")
 
 
 def test_decomposition_map_draws_overlapping_regions_apart():
@@ -200,7 +220,7 @@ def test_decomposition_map_draws_overlapping_regions_apart():
     assert len(single.axes) == 1  # no small multiples for a single region
 
 
-def test_tiny_run_writes_the_report(tiny_run, tmp_path):
+def test_tiny_run_writes_the_report(tiny_run, config, tmp_path):
     """room-tiny with the default config: filtering removes every class, so the page must say that
     no region can be formed, and every figure file of the rule must exist; Snakemake's own report
     of the run builds with the captions."""
@@ -211,9 +231,12 @@ def test_tiny_run_writes_the_report(tiny_run, tmp_path):
     figures = sorted((out / "figures").glob("*.png"))
     names = {p.name for p in figures}
     assert {"keypoints.png", "pose_fit.png", "region_sizes.png", "stage_times.png"} <= names
-    assert any(p.name.startswith("decomposition_") for p in figures)
+    maps = [p for p in figures if p.name.startswith("decomposition_")]
+    r = config["regions"]
+    assert len(maps) == len(r["algorithms"]) * len(r["k"]) * len(r["eps"])
     embedded = _embedded(page)
-    assert all(p.read_bytes() in embedded for p in figures)
+    assert all(p.read_bytes() in embedded for p in figures if p not in maps)
+    assert not any(p.read_bytes() in embedded for p in maps)  # empty maps: written, not shown
     smk = snakemake(tiny_run, "--cores", "1", "--config", "dataset=room-tiny", "--report",
                     str(tmp_path / "report.html"))
     assert smk.returncode == 0, smk.stderr[-2000:]

@@ -33,6 +33,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .camera import Camera
+from .equivalence import sorted_unique, unique_pairs
 from .render import raycast
 from .scene import Scene
 
@@ -143,13 +144,17 @@ def _near_pairs(truth: KeypointTruth, tol: Tolerances) -> tuple[np.ndarray, np.n
         a = np.repeat(big, lens)
         b = big[np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(lens.sum()))]
         pairs.append(np.c_[a, b][a != b])
-    p = np.unique(np.sort(np.concatenate(pairs).reshape(-1, 2), axis=1), axis=0)
-    return p[:, 0], p[:, 1]
+    p = np.sort(np.concatenate(pairs).reshape(-1, 2), axis=1)
+    code, _ = sorted_unique(p[:, 0] * len(size) + p[:, 1])
+    return code // len(size), code % len(size)
 
 
 def true_pairs(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray,
                pose_distance: np.ndarray, eps: int, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
-    """All keypoint pairs (i < j) that are the same scene feature, from different poses within eps."""
+    """All keypoint pairs (i < j) that are the same scene feature, from different poses within eps.
+
+    pose_distance: (n_poses, n_poses) hop distances (-1 beyond eps or unreachable).
+    """
     i, j = _near_pairs(truth, tol)
     d = pose_distance[feature_pose[i], feature_pose[j]]
     keep = (d >= 1) & (d <= eps)
@@ -160,18 +165,19 @@ def true_pairs(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray
 
 
 def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, class_id: np.ndarray,
-             pose_distance: np.ndarray, eps: int, tol: Tolerances) -> dict:
+             same_pairs: tuple[np.ndarray, np.ndarray], tol: Tolerances) -> dict:
     """Purity, pairwise precision and recall, and survivors on repeated textures (module doc).
 
-    pose_distance: (n_poses, n_poses) hop distances (-1 beyond eps or unreachable).
+    same_pairs: the pairs recall is measured on, from :func:`true_pairs` (they do not depend on
+    the classes, so a sweep over parameters computes them once).
     """
     feature_pose = np.asarray(feature_pose, dtype=np.int64)
     order, starts, sizes = _class_members(class_id)
     n_classes = len(sizes)
     poses_per_class = np.zeros(n_classes, dtype=np.int64)
     if n_classes:
-        cp = np.unique(np.c_[class_id[order], feature_pose[order]], axis=0)
-        poses_per_class = np.bincount(cp[:, 0], minlength=n_classes)
+        cls, _, _ = unique_pairs(class_id[order], feature_pose[order])
+        poses_per_class = np.bincount(cls, minlength=n_classes)
     p, q, group = _pairs_in_groups(starts, sizes)
     fi, fj = order[p], order[q]
     good = same_feature(truth, angle, fi, fj, tol)
@@ -193,7 +199,7 @@ def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, 
         wrong += int(np.count_nonzero(~ok))
 
     # recall over the pairs Algorithm 6.3 can relate
-    ti, tj = true_pairs(truth, angle, feature_pose, pose_distance, eps, tol)
+    ti, tj = same_pairs
     found = (class_id[ti] >= 0) & (class_id[ti] == class_id[tj])
 
     in_multi = np.zeros(len(class_id), dtype=bool)

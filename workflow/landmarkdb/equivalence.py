@@ -98,6 +98,29 @@ class Classes:
         return int(self.class_id.max(initial=-1)) + 1
 
 
+def sorted_unique(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sorted unique values of a 1-D array and their counts.
+
+    ``np.unique`` of numpy 2.3+ hashes integer arrays, which is ~80x slower than sorting on tens
+    of millions of int64 values (measured: 73 s vs 0.9 s for 3e7), so sort explicitly.
+    """
+    s = np.sort(np.asarray(x))
+    first = np.flatnonzero(np.r_[True, s[1:] != s[:-1]]) if len(s) else np.zeros(0, np.int64)
+    return s[first], np.diff(np.r_[first, len(s)])
+
+
+def unique_pairs(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Sorted unique rows of the non-negative integer pairs (a, b), and how often each occurs.
+
+    Same result as ``np.unique(np.c_[a, b], axis=0, return_counts=True)``, via 1-D int64 keys
+    (orders of magnitude faster on millions of rows).
+    """
+    a, b = np.asarray(a, dtype=np.int64), np.asarray(b, dtype=np.int64)
+    base = int(b.max(initial=0)) + 1
+    keys, counts = sorted_unique(a * base + b)
+    return keys // base, keys % base, counts
+
+
 def pose_offsets(feature_pose: np.ndarray, n_poses: int) -> tuple[np.ndarray, np.ndarray]:
     """(order, offsets): features of pose p are ``order[offsets[p]:offsets[p + 1]]``."""
     feature_pose = np.asarray(feature_pose, dtype=np.int64)
@@ -241,8 +264,8 @@ def equivalence_classes(feature_pose: np.ndarray, matches: Matches) -> Classes:
     component = component.astype(np.int64)
     flags = np.zeros(n_comp, dtype=np.uint8)
     flags[component[matches.one_way.ravel()]] |= ASYMMETRIC
-    comp_pose, count = np.unique(np.c_[component, feature_pose], axis=0, return_counts=True)
-    flags[comp_pose[count > 1, 0]] |= SAME_POSE
+    comp, _, count = unique_pairs(component, feature_pose)
+    flags[comp[count > 1]] |= SAME_POSE
     kept = flags == 0
     new_id = np.where(kept, np.cumsum(kept) - 1, -1)
     return Classes(component, flags[component], new_id[component])
@@ -251,8 +274,8 @@ def equivalence_classes(feature_pose: np.ndarray, matches: Matches) -> Classes:
 def visibility_pairs(feature_pose: np.ndarray, class_id: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The visibility sets F_v in long form: sorted unique (pose, class) of retained classes."""
     keep = class_id >= 0
-    pc = np.unique(np.c_[np.asarray(feature_pose)[keep], class_id[keep]], axis=0).reshape(-1, 2)
-    return pc[:, 0], pc[:, 1]
+    pose, cls, _ = unique_pairs(np.asarray(feature_pose)[keep], class_id[keep])
+    return pose, cls
 
 
 def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,

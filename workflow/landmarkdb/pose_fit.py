@@ -106,7 +106,7 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
     registered = rot.registered & nodes[pose_of_image]
     q_cfw = quat.conjugate(rot.q_world_from_cam)
     centres = tra.positions[pose_of_image]
-    s = float("nan")
+    s = None
     if nodes.sum() >= 3:  # a similarity onto the nominal grid needs three positions
         target = np.c_[nominal_xy, np.zeros(n_poses)]
         s, R, t = align_similarity(tra.positions[nodes], target[nodes])

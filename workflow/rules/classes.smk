@@ -18,7 +18,7 @@ rule classes_match:
         connectivity=config["pose_graph"]["connectivity"],
     threads: 1
     resources:
-        mem_mb=4000,
+        mem_mb=2000,  # measured ~1 GB peak RSS on room (374k features)
     log:
         "data/{dataset}/logs/classes/match_{block}.log",
     benchmark:

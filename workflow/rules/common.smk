@@ -92,3 +92,26 @@ def report_html_inputs(wildcards):
         "filter_stats": f"{root}/filter_stats.parquet",
         "regions": [f"{root}/regions/{s}.parquet" for s in REGION_SETTINGS],
     }
+
+
+# --- Target "simulate": worlds are made and decomposed in chunks -------------------------------
+SIM = config["simulate"]
+SIM_SETTINGS = list(SIM["settings"])
+
+
+def sim_chunks():
+    """Chunk ids 0..c-1 covering the simulate.worlds worlds of each setting."""
+    return list(range(-(-SIM["worlds"] // SIM["worlds_per_chunk"])))
+
+
+def sim_chunk_worlds(chunk):
+    """The world indices of one chunk."""
+    size = SIM["worlds_per_chunk"]
+    return list(range(chunk * size, min((chunk + 1) * size, SIM["worlds"])))
+
+
+def sim_optimum_chunks(setting):
+    """The world chunks holding the first simulate.optimum.worlds worlds of a setting."""
+    n = min(SIM["optimum"]["worlds"], SIM["worlds"])
+    last = -(-n // SIM["worlds_per_chunk"])
+    return [f"data/sim/worlds/{setting}/{c}.parquet" for c in range(last)]

@@ -28,3 +28,25 @@ rule report_html:
         "data/{dataset}/logs/report.log",
     script:
         "../scripts/report.py"
+
+
+# The simulator's page (part of target "simulate"): Tables 8.2-8.4 beside the thesis's, the example
+# world and the simulator jobs' times. reports/sim/index.html also matches rule report_html.
+rule report_sim_html:
+    input:
+        metrics="reports/sim/metrics.json",
+        world="reports/sim/world.png",
+    output:
+        html=report("reports/sim/index.html", caption="../report/sim_index.rst", category="7 Simulator"),
+        figures=[report(f"reports/sim/figures/{name}.png", caption=f"../report/sim_{name}.rst",
+                        category="7 Simulator")
+                 for name in ("regions", "poses_per_region")],
+    params:
+        benchmarks="data/sim/benchmarks",
+    log:
+        "data/sim/logs/report_html.log",
+    script:
+        "../scripts/report_sim.py"
+
+
+ruleorder: report_sim_html > report_html

@@ -266,7 +266,8 @@ properties:
   simulate:
     type: object
     additionalProperties: false
-    required: [worlds, seed, spacing, connectivity, k, eps, delta, phi, algorithms, settings]
+    required: [worlds, seed, spacing, connectivity, k, eps, delta, phi, algorithms, extra_deltas,
+               worlds_per_chunk, optimum, plot, settings]
     properties:
       worlds: {type: integer, minimum: 1}
       seed: {type: integer, minimum: 0}
@@ -280,7 +281,29 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {enum: [A.1, A.2, A.3, B.1, B.2, C]}
+        items: {enum: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]}
+      extra_deltas:  # hole thresholds run besides delta on every world
+        type: array
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+      worlds_per_chunk: {type: integer, minimum: 1}
+      optimum:  # exact minimum on windows of the first worlds
+        type: object
+        additionalProperties: false
+        required: [worlds, window, time_limit_s, node_limit]
+        properties:
+          worlds: {type: integer, minimum: 0}
+          window: {type: integer, minimum: 1}
+          time_limit_s: {$ref: "#/$defs/positive"}
+          node_limit: {type: integer, minimum: 1}
+      plot:  # reports/sim/world.png
+        type: object
+        additionalProperties: false
+        required: [setting, world, algorithm]
+        properties:
+          setting: {type: string}
+          world: {type: integer, minimum: 0}
+          algorithm: {enum: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]}
       settings:
         type: object
         minProperties: 1

@@ -8,7 +8,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_text
 from landmarkdb.capture import camera_pose
 from landmarkdb.classes_tables import feature_poses, pose_graph
-from landmarkdb.classes_truth import Tolerances, evaluate, keypoint_truth
+from landmarkdb.classes_truth import Tolerances, evaluate, keypoint_truth, true_pairs
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.errors import InputError
 from landmarkdb.logs import log
@@ -37,9 +37,9 @@ def main(snakemake):
     truth = keypoint_truth(load_scene(inp.scene), read_camera(inp.camera), image, uv,
                            np.asarray(features.column("size")), cam_poses)
     class_id = classes.column("class").fill_null(-1).to_numpy().astype(np.int64)
-    scores = evaluate(truth, np.asarray(features.column("angle")), feature_pose, class_id,
-                      graph_distances(adjacency, limit=int(par.eps)), int(par.eps),
-                      Tolerances.from_config(par.truth))
+    angle, tol, eps = np.asarray(features.column("angle")), Tolerances.from_config(par.truth), int(par.eps)
+    same = true_pairs(truth, angle, feature_pose, graph_distances(adjacency, limit=eps), eps, tol)
+    scores = evaluate(truth, angle, feature_pose, class_id, same, tol)
     for key, value in scores.items():
         log.info("%s: %s", key, value)
     write_text(snakemake.output.metrics, json.dumps({"classes": scores}, indent=2, sort_keys=True) + "\n")

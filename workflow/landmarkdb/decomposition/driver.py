@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..world import Decomposition, World
 from .growing import grow
+from .ours import sc_ls
 from .params import as_rng, check_delta, check_eps, check_k, check_phi
 from .reduction import eps_covered, expand_regions, shrink_visibility
 from .redundancy import eliminate_redundant
@@ -34,6 +35,7 @@ ALGORITHMS: dict[str, Algorithm] = {
     "B.1": partial(shrink_b, purge=False),
     "B.2": partial(shrink_b, purge=True),
     "C": partial(shrink_c, phi=0.85),
+    "SC+LS": sc_ls,  # ours, not the thesis's (see ``ours``)
 }
 
 

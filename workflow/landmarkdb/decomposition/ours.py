@@ -1,32 +1,33 @@
-"""SC+LS: set cover by hardest-pose-first beam search, improved by large-neighbourhood search.
+"""SC+LS: set cover by hardest-pose-first beam search, then local search over the region pool.
 
 Our algorithm (not the thesis's) for the same problem on the reduced 0-instance: connected regions
-with k common features, the k-coverable poses V_k to cover, the δ hole rule. Three phases:
+with k common features, the k-coverable poses V_k to cover, and the δ hole rule. Three phases:
 
-1. Greedy cover, hardest pose first. The uncovered pose v seeing the fewest features (ties in a
-   random order drawn once from the Generator) is the one with fewest regions that could cover
-   it, so it is served first, by the best region *containing v*: a beam search over landmarks
-   L ⊆ F_v. Level 1 keeps the ``beam`` features of F_v seen by most target poses; each level
-   extends every kept L by the ``beam`` features seen by most target poses that see L, keeping
-   the ``beam`` best sets. Each final L is scored exactly: the connected component of
-   {u : L ⊆ F_u} that contains v (a valid region by construction), by the number of target
-   poses it covers. Unlike B.x, which shrinks all of U at once and only then splits the area
-   into components, the choice sees connectivity and serves poses that would otherwise need
-   small gap-filling regions late.
-2. Large-neighbourhood search. For each region r (smallest first): take r and every region that
-   shares a pose with r, collect X, the poses that only these regions cover, and cover X again
-   with phase 1's greedy restricted to X (new regions may reach outside X). The replacement is
-   kept if it needs fewer regions. Passes repeat until one finds no improvement (at most
-   ``passes``). Every accepted move lowers the count, so the search terminates; the cover of
-   V_k stays complete.
-3. Hole rule. With δ > 0 the thesis accepts a region only if it covers more than δ poses that
-   nothing else covers ([D0] §5.5). Applied to the final cover: repeatedly drop the region that
-   uniquely covers fewest poses (ties: smaller, then later) while that number is ≤ δ; its
-   uniquely covered poses become one hole group, certified by the dropped region and its
-   landmark (a component of the area of k features holding them; see ``check``).
+1. Greedy cover, hardest pose first, run once per hardness exponent p in ``powers``. The uncovered
+   pose v seeing the fewest features (ties in a random order drawn from the Generator) has the
+   fewest regions that could cover it, so it is served first, by the best region *containing v*:
+   a beam search over landmarks L ⊆ F_v. Level 1 keeps the ``beam`` features of F_v with the
+   most target weight; each level extends every kept L by the ``beam`` features with the most
+   weight among the target poses that see L and keeps the ``beam`` best sets. Each final L is
+   scored exactly on the connected component of {u : L ⊆ F_u} containing v (a valid region by
+   construction). Poses weigh 1 / (|F_u| - k + 1)^p: covering a pose that few regions can cover
+   is worth more than covering one that any later region will. Unlike B.x, which shrinks all of
+   U at once and only then splits the area into components, the choice sees connectivity, and
+   fringe poses do not end up needing many small gap-filling regions late. Every finalist of
+   every search goes into a pool of valid regions; each run's cover is made minimal (SPEC §2.6)
+   and the smallest one is kept.
+2. Pool search: add a pool region to the cover when it makes at least two cover regions
+   redundant, and drop those (smallest first), until a sweep finds no such move (at most
+   ``passes`` sweeps). Each move saves at least one region and never uncovers a pose. Pooling the
+   alternatives of several runs lets the cover combine their best parts.
+3. Hole rule. The thesis accepts a region only if it covers more than δ poses that nothing else
+   covers ([D0] §5.5). Applied to the final cover: repeatedly drop the region that uniquely covers
+   fewest poses (ties: smaller, then later pool id) while that number is ≤ δ; its uniquely covered
+   poses become one hole group, certified by the dropped region and its landmark (a component of
+   the area of k features that holds them, as ``check`` requires). A second pool search follows.
+   With δ = 0 the cover of V_k is complete.
 
-The result is minimal (phase 2 ends with redundancy elimination: no region can be dropped
-without uncovering a pose, or, with δ > 0, every region uniquely covers more than δ poses).
+The whole run is deterministic given the Generator (no time limits).
 """
 
 from __future__ import annotations
@@ -100,7 +101,10 @@ def _better(score, key, best_score, best_key):
 @njit(cache=True)
 def _best_region(v, k, beam, arrays, target, weight, cnt_t, key, ws):
     """Beam search (module docstring, phase 1) for the region containing v that covers most
-    poses of ``target``; ``cnt_t[f]`` = |A_f ∩ target|. Returns (landmark, region)."""
+    target weight; ``cnt_t[f]`` = weight of A_f ∩ target.
+
+    Returns (index of the best finalist, the finalists' landmarks, their regions).
+    """
     vis_ptr, vis_idx = arrays[2], arrays[3]
     fmark, cnt, touched = ws[0], ws[1], ws[2]
     s_buf, s_next, s_len, s_len_next, lm, lm_next, children = ws[3:10]
@@ -193,27 +197,28 @@ def _best_region(v, k, beam, arrays, target, weight, cnt_t, key, ws):
         s_len, s_len_next = s_len_next, s_len
         lm, lm_next = lm_next, lm
         n_keep = n_next
-    best_gain = -1.0
-    best_lm = np.sort(lm[0, :k].copy())
-    best_region = np.empty(0, dtype=np.int32)
+    best, best_gain, best_size = 0, -1.0, -1
+    landmarks = np.empty((n_keep, k), dtype=np.int32)
+    regions = List.empty_list(_I32)
     for b in range(n_keep):
-        landmark = np.sort(lm[b, :k].copy())
-        region = _component_of(v, landmark, arrays, ws)
+        landmarks[b] = np.sort(lm[b, :k])
+        region = _component_of(v, landmarks[b], arrays, ws)
+        regions.append(region)
         gain = 0.0
         for w in region:
             if target[w]:
                 gain += weight[w]
-        if gain > best_gain or (gain == best_gain and len(region) > len(best_region)):
-            best_gain, best_lm, best_region = gain, landmark, region
-    return best_lm, best_region
+        if gain > best_gain or (gain == best_gain and len(region) > best_size):
+            best, best_gain, best_size = b, gain, len(region)
+    return best, landmarks, regions
 
 
 @njit(cache=True)
-def _greedy(k, beam, arrays, target, weight, seeds, key, ws, limit):
-    """Phase 1 on the poses of ``target`` (cleared as they get covered): hardest seed first.
+def _greedy(k, beam, arrays, target, weight, seeds, key, ws, pool_lm, pool_reg):
+    """Phase 1: cover the poses of ``target`` (cleared as they get covered), hardest seed first.
 
-    ``seeds`` lists the target poses in seed order. Stops early, returning what it has, once
-    ``limit`` regions were made. Returns (landmarks, regions).
+    ``seeds`` lists the target poses in seed order. Every beam finalist is appended to the pool;
+    returns the pool ids of the chosen regions.
     """
     vis_ptr, vis_idx = arrays[2], arrays[3]
     m = len(arrays[4]) - 1
@@ -223,167 +228,167 @@ def _greedy(k, beam, arrays, target, weight, seeds, key, ws, limit):
         left += 1
         for q in range(vis_ptr[v], vis_ptr[v + 1]):
             cnt_t[vis_idx[q]] += weight[v]
-    landmarks = List.empty_list(_I32)
-    regions = List.empty_list(_I32)
+    chosen = List.empty_list(types.int64)
     nxt = 0
-    while left > 0 and len(regions) < limit:
+    while left > 0:
         while not target[seeds[nxt]]:
             nxt += 1
-        landmark, region = _best_region(seeds[nxt], k, beam, arrays, target, weight, cnt_t, key, ws)
-        for w in region:
+        best, landmarks, regions = _best_region(seeds[nxt], k, beam, arrays, target, weight, cnt_t,
+                                                key, ws)
+        chosen.append(len(pool_reg) + best)
+        for b in range(len(regions)):
+            pool_lm.append(landmarks[b].copy())
+            pool_reg.append(regions[b])
+        for w in regions[best]:
             if target[w]:
                 target[w] = False
                 left -= 1
                 for q in range(vis_ptr[w], vis_ptr[w + 1]):
                     cnt_t[vis_idx[q]] -= weight[w]
-        landmarks.append(landmark.astype(np.int32))
-        regions.append(region)
-    for v in seeds:  # leave the target mask clear for the caller's next use
-        target[v] = False
-    return landmarks, regions
+    return chosen
 
 
 @njit(cache=True)
-def _local_search(k, beam, arrays, landmarks, regions, weight, seed_rank, key, ws, passes):
-    """Phase 2 (module docstring) on the alive regions; returns the alive mask."""
-    n = len(arrays[0]) - 1
-    alive = np.ones(len(regions), dtype=np.bool_)
+def _pool_search(pool_reg, in_sol, n, passes):
+    """Phase 2: add one pool region, drop ≥ 2 solution regions it makes redundant; returns the
+    number of regions saved. Only poses already covered count, so coverage never shrinks."""
+    d = len(pool_reg)
+    sizes = np.empty(d, dtype=np.int64)
+    for c in range(d):
+        sizes[c] = len(pool_reg[c])
+    ptr = np.zeros(d + 1, dtype=np.int64)
+    ptr[1:] = np.cumsum(sizes)
+    flat = np.empty(ptr[d], dtype=np.int32)
+    for c in range(d):
+        flat[ptr[c]:ptr[c + 1]] = pool_reg[c]
+    inc_ptr, inc_idx = _kernels.transpose(ptr, flat, n)
     cover = np.zeros(n, dtype=np.int64)
-    for r in regions:
-        for v in r:
-            cover[v] += 1
-    inside = np.zeros(n, dtype=np.int64)   # how many neighbourhood regions hold a pose
-    hood_mark = np.full(n, -1, dtype=np.int64)
-    target = np.zeros(n, dtype=np.bool_)
-    for p in range(passes):
+    for c in range(d):
+        if in_sol[c]:
+            for v in pool_reg[c]:
+                cover[v] += 1
+    near_mark = np.full(d, -1, dtype=np.int64)
+    near = np.empty(d, dtype=np.int64)
+    removed = np.empty(d, dtype=np.int64)
+    order = np.argsort(-sizes, kind="mergesort")
+    saved = 0
+    for _ in range(passes):
         improved = False
-        sizes = np.array([len(r) for r in regions])
-        for r in np.argsort(sizes, kind="mergesort"):
-            if r >= len(alive) or not alive[r]:
+        for c in order:
+            if in_sol[c]:
                 continue
-            for v in regions[r]:
-                hood_mark[v] = r
-            hood = List()
-            for q in range(len(regions)):
-                if alive[q]:
-                    for v in regions[q]:
-                        if hood_mark[v] == r:
-                            hood.append(q)
-                            break
-            for q in hood:
-                for v in regions[q]:
-                    inside[v] += 1
-            xs = List()
-            for q in hood:
-                for v in regions[q]:
-                    if inside[v] == cover[v] and not target[v]:
-                        target[v] = True
-                        xs.append(v)
-            for q in hood:
-                for v in regions[q]:
-                    inside[v] = 0
-            x = np.empty(len(xs), dtype=np.int32)
-            for i in range(len(xs)):
-                x[i] = xs[i]
-            x = x[np.argsort(seed_rank[x], kind="mergesort")]
-            new_lm, new_reg = _greedy(k, beam, arrays, target, weight, x, key, ws, len(hood))
-            if len(new_reg) < len(hood):
-                improved = True
-                for q in hood:
-                    alive[q] = False
-                    for v in regions[q]:
+            n_near = 0
+            for v in pool_reg[c]:
+                cover[v] += 1
+                for q in range(inc_ptr[v], inc_ptr[v + 1]):
+                    r = inc_idx[q]
+                    if in_sol[r] and near_mark[r] != c:
+                        near_mark[r] = c
+                        near[n_near] = r
+                        n_near += 1
+            cand = near[:n_near][np.argsort(sizes[near[:n_near]], kind="mergesort")]
+            n_rem = 0
+            for r in cand:
+                redundant = True
+                for v in pool_reg[r]:
+                    if cover[v] < 2:
+                        redundant = False
+                        break
+                if redundant:
+                    for v in pool_reg[r]:
                         cover[v] -= 1
-                for i in range(len(new_reg)):
-                    regions.append(new_reg[i])
-                    landmarks.append(new_lm[i])
-                    for v in new_reg[i]:
+                    removed[n_rem] = r
+                    n_rem += 1
+            if n_rem >= 2:
+                in_sol[c] = True
+                for i in range(n_rem):
+                    in_sol[removed[i]] = False
+                saved += n_rem - 1
+                improved = True
+            else:
+                for i in range(n_rem):
+                    for v in pool_reg[removed[i]]:
                         cover[v] += 1
-                grown = np.ones(len(regions), dtype=np.bool_)
-                grown[:len(alive)] = alive
-                alive = grown
+                for v in pool_reg[c]:
+                    cover[v] -= 1
         if not improved:
             break
-    return alive
+    return saved
 
 
 @njit(cache=True)
-def _hole_rule(regions, alive, delta, n):
-    """Phase 3: drop regions uniquely covering ≤ δ poses, fewest first (ties: smaller, later).
-
-    Returns the ids of the dropped regions in order and, per dropped region, its hole group."""
+def _hole_rule(pool_reg, in_sol, delta, n, hole_of):
+    """Phase 3: drop solution regions uniquely covering ≤ δ poses, fewest first (ties: smaller,
+    then the later pool id); ``hole_of[v]`` gets the dropped region that v was unique to."""
     cover = np.zeros(n, dtype=np.int64)
-    for r in range(len(regions)):
-        if alive[r]:
-            for v in regions[r]:
-                cover[v] += 1
-    dropped = List.empty_list(types.int64)
-    groups = List.empty_list(_I32)
+    ids = np.flatnonzero(in_sol)
+    for r in ids:
+        for v in pool_reg[r]:
+            cover[v] += 1
     while True:
         best, best_u = -1, 0
-        for r in range(len(regions)):
-            if not alive[r]:
+        for r in ids:
+            if not in_sol[r]:
                 continue
             u = 0
-            for v in regions[r]:
+            for v in pool_reg[r]:
                 if cover[v] == 1:
                     u += 1
-            if best < 0 or u < best_u or (u == best_u and len(regions[r]) <= len(regions[best])):
+            if (best < 0 or u < best_u
+                    or (u == best_u and len(pool_reg[r]) <= len(pool_reg[best]))):
                 best, best_u = r, u
         if best < 0 or best_u > delta:
-            break
-        alive[best] = False
-        group = np.empty(best_u, dtype=np.int32)
-        j = 0
-        for v in regions[best]:
+            return
+        in_sol[best] = False
+        for v in pool_reg[best]:
             if cover[v] == 1:
-                group[j] = v
-                j += 1
+                hole_of[v] = best
             cover[v] -= 1
-        dropped.append(best)
-        groups.append(group)
-    return dropped, groups
 
 
-def _minimal(regions: list[np.ndarray], alive: np.ndarray, n: int) -> np.ndarray:
-    """Redundancy elimination (SPEC §2.6) among the alive regions; returns the new alive mask."""
-    ids = np.flatnonzero(alive)
-    ptr, flat = flatten([regions[i] for i in ids])
-    out = np.zeros(len(alive), dtype=bool)
-    out[ids[_cover.eliminate(ptr, flat, n)]] = True
-    return out
+def sc_ls(world: World, k: int, delta: int, rng: np.random.Generator, beam: int = 4,
+          powers: tuple[float, ...] = (2.0, 3.0), passes: int = 10) -> Decomposition:
+    """Run SC+LS on a 0-instance (module docstring).
 
-
-def sc_ls(world: World, k: int, delta: int, rng: np.random.Generator, beam: int = 3,
-          passes: int = 4, power: float = 0.0) -> Decomposition:
-    """Run SC+LS on a 0-instance (module docstring)."""
+    beam: landmarks kept per level of the search; powers: one greedy run per hardness exponent;
+    passes: cap on the pool-search sweeps (each after the first runs only if one improved).
+    """
     inc = Incidence.from_world(world)
     n, m = inc.n_poses, inc.n_features
     arrays = (inc.adj_ptr, inc.adj_idx, inc.vis_ptr, inc.vis_idx, inc.feat_ptr, inc.feat_idx)
     deg = inc.degrees
-    pose_key = rng.permutation(n)
-    key = rng.permutation(m)
-    seed_rank = np.empty(n, dtype=np.int64)
-    seed_rank[np.lexsort((pose_key, deg))] = np.arange(n)
     need = np.flatnonzero(deg >= k).astype(np.int32)
     if len(need) == 0:
         return Decomposition([], [])
-    seeds = need[np.argsort(seed_rank[need], kind="stable")]
     ws = _workspace(n, m, k, beam)
     target = np.zeros(n, dtype=bool)
-    target[seeds] = True
-    weight = 1.0 / np.maximum(deg - k + 1, 1).astype(np.float64) ** power
-    landmarks, regions = _greedy(k, beam, arrays, target, weight, seeds, key, ws, len(seeds) + 1)
-    alive = _local_search(k, beam, arrays, landmarks, regions, weight, seed_rank, key, ws, passes)
-    regions = [np.asarray(r, dtype=np.int64) for r in regions]
-    landmarks = [np.asarray(f, dtype=np.int64) for f in landmarks]
-    alive = _minimal(regions, alive, n)
+    pool_lm, pool_reg = List.empty_list(_I32), List.empty_list(_I32)
+    best: np.ndarray | None = None
+    for power in powers:
+        pose_key, key = rng.permutation(n), rng.permutation(m)
+        seeds = need[np.lexsort((pose_key[need], deg[need]))]
+        weight = 1.0 / np.maximum(deg - k + 1, 1).astype(np.float64) ** power
+        target[seeds] = True
+        chosen = np.asarray(_greedy(k, beam, arrays, target, weight, seeds, key, ws, pool_lm, pool_reg))
+        ptr, flat = flatten([pool_reg[c] for c in chosen])
+        chosen = chosen[_cover.eliminate(ptr, flat, n)]
+        if best is None or len(chosen) < len(best):
+            best = chosen
+    in_sol = np.zeros(len(pool_reg), dtype=bool)
+    in_sol[best] = True
+    _pool_search(pool_reg, in_sol, n, passes)
     holes, hole_features = [], []
     if delta > 0:
-        typed = List([r.astype(np.int32) for r in regions])
-        dropped, groups = _hole_rule(typed, alive, delta, n)
-        for r, g in zip(dropped, groups):
-            if len(g):
-                holes.append(np.sort(np.asarray(g, dtype=np.int64)))
-                hole_features.append(landmarks[r])
-    keep = np.flatnonzero(alive)
-    return Decomposition([regions[i] for i in keep], [landmarks[i] for i in keep], holes, hole_features)
+        hole_of = np.full(n, -1, dtype=np.int64)
+        _hole_rule(pool_reg, in_sol, delta, n, hole_of)
+        _pool_search(pool_reg, in_sol, n, passes)
+        uncovered = np.ones(n, dtype=bool)
+        for c in np.flatnonzero(in_sol):
+            uncovered[pool_reg[c]] = False
+        open_ = np.flatnonzero(uncovered & (hole_of >= 0))
+        for r in np.unique(hole_of[open_]):
+            holes.append(open_[hole_of[open_] == r].astype(np.int64))
+            hole_features.append(np.asarray(pool_lm[r], dtype=np.int64))
+    keep = np.flatnonzero(in_sol)
+    return Decomposition([np.asarray(pool_reg[c], dtype=np.int64) for c in keep],
+                         [np.asarray(pool_lm[c], dtype=np.int64) for c in keep], holes, hole_features)

@@ -4,11 +4,12 @@
 * :func:`expand_regions` (EXPAND_REGION): R' = ∪_{v ∈ R} N_ε(v).
 * :func:`shrink_regions` (SHRINK_REGION): R̃ = {v ∈ R : N_ε(v) ⊆ R}.
 
-All three are computed as ε one-step dilations or erosions, which is exact on any graph because
-N_{ρ+1}(v) = ∪_{u ∈ N_1(v)} N_ρ(u); balls are truncated at the border of G (the thesis's
-footnote). A 0-solution {R_i, L_i} of the shrunken instance expands to an ε-overlapping solution of
-the original one with the same landmarks: L_i ⊆ ∩_{v ∈ R_i} F̃_v = common(R'_i) (Lemma 4.3), and
-expansion keeps regions connected because every ball is connected and contains its centre.
+All three are computed as ε one-step operations (intersection with the neighbours' sets,
+dilation, erosion), which is exact on any graph because N_{ρ+1}(v) = ∪_{u ∈ N_1(v)} N_ρ(u); balls
+are truncated at the border of G (the thesis's footnote). A 0-solution {R_i, L_i} of the shrunken
+instance expands to an ε-overlapping solution of the original one with the same landmarks:
+L_i ⊆ ∩_{v ∈ R_i} F̃_v = common(R'_i) (Lemma 4.3), and expansion keeps regions connected because
+every ball is connected and contains its centre.
 SHRINK_REGION can disconnect a region with a thin neck (SPEC [U2]); it is used here only to test
 ε-coverage (a pose is ε-covered iff it lies in the shrunken version of some region).
 """

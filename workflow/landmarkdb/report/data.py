@@ -14,8 +14,9 @@ from ..dataset import unique_poses
 from .maps import PoseGrid
 
 _SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
-_JOB_NUMBER = re.compile(r"_\d+$")
-STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks", "report")
+_JOB_NUMBER = re.compile(r"[_/]\d+$")  # chunk_3, match_0, rect-type1/0
+STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks",
+               "worlds", "decompose", "optimum")  # the last three: the simulator's
 
 
 @dataclass(frozen=True)
@@ -95,8 +96,8 @@ class TimeGroup:
 
 
 def stage_times(benchmarks: Mapping[str, float]) -> list[TimeGroup]:
-    """Group benchmark files by stage (their folder, or the file for top-level ones) and job (the
-    file name without a trailing job number), in pipeline order."""
+    """Group benchmark files by stage (their first folder, or the file for top-level ones) and job
+    (the rest of the path without a trailing job or chunk number), in pipeline order."""
     groups: dict[tuple[str, str], list[float]] = {}
     for path, seconds in benchmarks.items():
         parts = path.removesuffix(".tsv").split("/")

@@ -78,15 +78,17 @@ def _is_number(value: object) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def table(header: Sequence[str], rows: Sequence[Sequence[object]], caption: str | None = None) -> str:
-    """A table; numbers are formatted with :func:`fmt` and right-aligned, other cells escaped text."""
+def table(header: Sequence[str], rows: Sequence[Sequence[object]], caption: str | None = None,
+          right: Sequence[int] = ()) -> str:
+    """A table; numbers are formatted with :func:`fmt` and right-aligned, other cells escaped text
+    (right-aligned too in the columns listed in ``right``)."""
     head = "".join(f"<th>{escape(h)}</th>" for h in header)
     body = []
     for row in rows:
         cells = []
-        for value in row:
-            if _is_number(value) or value is None:
-                cells.append(f'<td class="num">{fmt(value)}</td>')
+        for col, value in enumerate(row):
+            if _is_number(value) or value is None or col in right:
+                cells.append(f'<td class="num">{escape(fmt(value))}</td>')
             else:
                 cells.append(f"<td>{escape(fmt(value))}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")

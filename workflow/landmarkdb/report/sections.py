@@ -406,11 +406,16 @@ def landmarks_section(data: ReportData) -> tuple[h.Section, Figures]:
 
 
 def times_section(data: ReportData) -> tuple[h.Section, Figures]:
-    groups = stage_times(data.benchmarks)
+    body, figs = times_block(data.benchmarks)
+    return h.Section("times", "Stage times", body), figs
+
+
+def times_block(benchmarks: dict[str, float]) -> tuple[str, Figures]:
+    """Table and chart of the benchmarked jobs' seconds, grouped by stage and job."""
+    groups = stage_times(benchmarks)
     figs = {"stage_times": fg.png(fg.stage_times([(g.stage, g.job, g.total_s) for g in groups]))}
     if not groups:
-        body = h.note("No benchmark files under data/<dataset>/benchmarks/.")
-        return h.Section("times", "Stage times", body), figs
+        return h.note("No benchmark files under data/<dataset>/benchmarks/."), figs
     rows = [[g.stage, g.job, g.jobs, g.total_s, g.max_s] for g in groups]
     total = sum(g.total_s for g in groups)
     rows.append(["all", "", sum(g.jobs for g in groups), total, None])
@@ -420,7 +425,7 @@ def times_section(data: ReportData) -> tuple[h.Section, Figures]:
                         "a benchmark file are not listed.")
             + h.row(h.table(["stage", "job", "jobs", "seconds (sum)", "seconds (longest job)"], rows),
                     h.figure(figs["stage_times"], "seconds per stage", "Seconds per stage and job.")))
-    return h.Section("times", "Stage times", body), figs
+    return body, figs
 
 
 def raw_metrics_section(data: ReportData) -> tuple[h.Section, Figures]:

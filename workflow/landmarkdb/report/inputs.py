@@ -1,0 +1,40 @@
+"""Readers of the report's inputs that are not Parquet artifacts: JSON metrics and benchmark TSVs."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.csv as pcsv
+
+from ..errors import InputError
+
+
+def read_json(path: str | os.PathLike) -> dict:
+    """A JSON object (metrics.json); unreadable or not an object is an InputError naming the file."""
+    try:
+        value = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(path, f"not a readable JSON file ({exc})") from None
+    if not isinstance(value, dict):
+        raise InputError(path, "must hold a JSON object")
+    return value
+
+
+def read_benchmarks(root: str | os.PathLike) -> dict[str, float]:
+    """Every Snakemake benchmark TSV under ``root`` (path relative to it) -> its mean ``s``
+    (wall seconds) over repeats; no folder means no benchmarks."""
+    root = Path(root)
+    out = {}
+    for path in sorted(root.rglob("*.tsv")):
+        try:
+            table = pcsv.read_csv(path, parse_options=pcsv.ParseOptions(delimiter="\t"))
+        except pa.ArrowInvalid as exc:
+            raise InputError(path, f"not a readable benchmark file ({exc})") from None
+        if "s" not in table.column_names or table.num_rows == 0:
+            raise InputError(path, "a benchmark file needs a column 's' and at least one row")
+        seconds = table.column("s").to_pylist()
+        out[path.relative_to(root).as_posix()] = sum(seconds) / len(seconds)
+    return out

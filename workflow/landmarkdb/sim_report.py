@@ -1,0 +1,202 @@
+"""Summaries of the simulation experiment next to the thesis's Tables 8.2–8.4 (SPEC §5.4).
+
+:func:`summarise` turns the measurement rows (``sim_runs.ROW_SCHEMA``) into the metrics record
+written to reports/sim/metrics.json; :func:`tables_markdown` renders it as Markdown tables, each
+cell "ours (thesis)". Means are over worlds; seconds are medians per world.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+
+import numpy as np
+import pyarrow as pa
+
+THESIS_REGIONS = {  # Table 8.2: mean number of regions per decomposition
+    1: {"A.1": 173.81, "A.2": 156.96, "A.3": 154.97, "B.1": 127.76, "B.2": 112.63, "C": 140.10},
+    2: {"A.1": 59.30, "A.2": 56.45, "A.3": 54.72, "B.1": 44.74, "B.2": 42.10, "C": 44.17},
+    3: {"A.1": 112.40, "A.2": 100.46, "A.3": 98.97, "B.1": 82.11, "B.2": 73.08, "C": 82.29},
+    4: {"A.1": 44.71, "A.2": 40.00, "A.3": 39.11, "B.1": 31.99, "B.2": 30.02, "C": 31.11},
+}
+THESIS_POSES = {  # Table 8.3: mean number of poses per region
+    1: {"A.1": 70.76, "A.2": 76.49, "A.3": 75.74, "B.1": 80.60, "B.2": 80.99, "C": 71.85},
+    2: {"A.1": 253.88, "A.2": 276.37, "A.3": 272.83, "B.1": 281.63, "B.2": 279.81, "C": 251.86},
+    3: {"A.1": 69.04, "A.2": 74.60, "A.3": 73.95, "B.1": 78.63, "B.2": 79.29, "C": 71.61},
+    4: {"A.1": 215.15, "A.2": 237.68, "A.3": 234.67, "B.1": 244.44, "B.2": 241.26, "C": 218.56},
+}
+THESIS_FEATURES_PER_POSE = {1: 30, 2: 95, 3: 41, 4: 117}  # Table 8.4
+REFERENCE, OURS = "B.2", "SC+LS"
+
+
+def _mean(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return float(np.mean(values)) if values else None
+
+
+def _algorithms(rows: list[dict]) -> dict:
+    by_alg: dict[str, list[dict]] = defaultdict(list)
+    for r in rows:
+        by_alg[r["algorithm"]].append(r)
+    return {a: {
+        "regions_mean": _mean([r["regions"] for r in rs]),
+        "poses_per_region_mean": _mean([r["poses_per_region"] for r in rs]),
+        "features_used_mean": _mean([r["features_used"] for r in rs]),
+        "coverage_mean": _mean([r["coverage"] for r in rs]),
+        "seconds_median": float(np.median([r["seconds"] for r in rs])),
+        "worlds": len(rs),
+    } for a, rs in by_alg.items()}
+
+
+def _versus(algs: dict) -> dict | None:
+    """Ours against the reference: ratio of mean regions, coverage difference, seconds ratio."""
+    if OURS not in algs or REFERENCE not in algs:
+        return None
+    ours, ref = algs[OURS], algs[REFERENCE]
+    return {
+        "regions_ratio": ours["regions_mean"] / ref["regions_mean"] if ref["regions_mean"] else None,
+        "coverage_difference": ours["coverage_mean"] - ref["coverage_mean"],
+        "seconds_median_ratio": (ours["seconds_median"] / ref["seconds_median"]
+                                 if ref["seconds_median"] else None),
+    }
+
+
+def summarise(table: pa.Table, k: int, eps: int, delta: int) -> dict:
+    """The metrics record (see module docstring) of a decompositions table."""
+    rows = table.to_pylist()
+    whole = [r for r in rows if r["instance"] == "world"]
+    settings: dict[str, dict] = {}
+    for sid in sorted({r["setting_id"] for r in whole}):
+        mine = [r for r in whole if r["setting_id"] == sid]
+        worlds = {r["world"]: r for r in mine}
+        entry = {
+            "name": mine[0]["setting"],
+            "worlds": len(worlds),
+            "features_per_pose": _mean([r["features_per_pose"] for r in worlds.values()]),
+            "features_per_pose_thesis": THESIS_FEATURES_PER_POSE.get(sid),
+            "poses_mean": _mean([r["poses"] for r in worlds.values()]),
+        }
+        for d in sorted({r["delta"] for r in mine}):
+            algs = _algorithms([r for r in mine if r["delta"] == d])
+            block = {"delta": d, "algorithms": algs, f"{OURS}_vs_{REFERENCE}": _versus(algs)}
+            if d == delta:
+                for a, s in algs.items():
+                    s["regions_thesis"] = THESIS_REGIONS.get(sid, {}).get(a)
+                    s["poses_per_region_thesis"] = THESIS_POSES.get(sid, {}).get(a)
+                entry.update(block)
+            else:
+                entry.setdefault("other_deltas", {})[str(d)] = block
+        settings[str(sid)] = entry
+    return {"k": k, "eps": eps, "delta": delta, "settings": settings, "optimum": _optimum(rows)}
+
+
+def _optimum(rows: list[dict]) -> dict:
+    exact = [r for r in rows if r["instance"] == "window" and r["algorithm"] == "MILP"]
+    solved = {(r["setting_id"], r["world"]) for r in exact if r["optimum_status"] == "optimal"}
+    ratios: dict[str, list[float]] = defaultdict(list)
+    per_setting: dict[str, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
+    for r in rows:
+        if (r["instance"] == "window" and r["algorithm"] != "MILP"
+                and (r["setting_id"], r["world"]) in solved and r["optimum"]):
+            ratios[r["algorithm"]].append(r["regions"] / r["optimum"])
+            per_setting[str(r["setting_id"])][r["algorithm"]].append(r["regions"] / r["optimum"])
+    statuses: dict[str, int] = defaultdict(int)
+    for r in exact:
+        statuses[r["optimum_status"]] += 1
+    return {
+        "windows": len(exact),
+        "worlds": len(solved),
+        "window_poses_mean": _mean([r["poses"] for r in exact]),
+        "status": dict(statuses),
+        "milp_seconds_median": float(np.median([r["seconds"] for r in exact])) if exact else None,
+        "milp_seconds_max": float(np.max([r["seconds"] for r in exact])) if exact else None,
+        "ratio_mean": {a: float(np.mean(v)) for a, v in ratios.items()},
+        "ratio_max": {a: float(np.max(v)) for a, v in ratios.items()},
+        "ratio_mean_by_setting": {s: {a: float(np.mean(v)) for a, v in d.items()}
+                                  for s, d in sorted(per_setting.items())},
+        "optimum_mean": _mean([r["optimum"] for r in exact if (r["setting_id"], r["world"]) in solved]),
+    }
+
+
+def _cell(value: float | None, thesis: float | None, digits: int = 1) -> str:
+    text = "–" if value is None else f"{value:.{digits}f}"
+    return text if thesis is None else f"{text} ({thesis:.{digits}f})"
+
+
+def _table(title: str, metrics: dict, field: str, thesis: dict | None, digits: int = 1) -> list[str]:
+    settings = metrics["settings"]
+    algs = list(next(iter(settings.values()))["algorithms"]) if settings else []
+    lines = [f"### {title}", "", "| Setting | " + " | ".join(algs) + " |",
+             "|---|" + "---|" * len(algs)]
+    for sid, s in settings.items():
+        ref = (thesis or {}).get(int(sid), {})
+        cells = [_cell(s["algorithms"][a][field], ref.get(a), digits) for a in algs]
+        lines.append(f"| {sid} ({s['name']}, {s['worlds']} worlds) | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def _other_delta_table(metrics: dict, d: str) -> list[str]:
+    settings = metrics["settings"]
+    first = next(iter(settings.values()))
+    algs = list(first["other_deltas"][d]["algorithms"])
+    lines = [f"### Regions and coverage at delta = {d}", "",
+             "Each cell: mean regions / mean coverage of the k-coverable poses.", "",
+             "| Setting | " + " | ".join(algs) + " |", "|---|" + "---|" * len(algs)]
+    for sid, s in settings.items():
+        block = s["other_deltas"][d]["algorithms"]
+        lines.append(f"| {sid} | " + " | ".join(
+            f"{block[a]['regions_mean']:.1f} / {block[a]['coverage_mean']:.3f}" for a in algs) + " |")
+    return lines + [""]
+
+
+def tables_markdown(metrics: dict) -> str:
+    """Tables 8.2–8.4 side by side with the thesis's numbers, plus coverage, δ = 0, the optimum
+    ratios, our algorithm against B.2, and the median seconds per world."""
+    k, eps, delta = metrics["k"], metrics["eps"], metrics["delta"]
+    settings = metrics["settings"]
+    out = ["# Simulation experiment (thesis §8.3, Tables 8.2–8.4)", "",
+           f"k = {k}, eps = {eps}, delta = {delta}. Each cell: ours (thesis); means over worlds. "
+           f"{OURS} is our algorithm (not in the thesis). Poses per region are counted after "
+           "expansion by eps.", ""]
+    out += _table("Table 8.2: mean number of regions per decomposition", metrics, "regions_mean",
+                  THESIS_REGIONS)
+    out += _table("Table 8.3: mean number of poses per region", metrics, "poses_per_region_mean",
+                  THESIS_POSES)
+    out += ["### Table 8.4: mean number of features visible per pose", "",
+            "| Setting | features per pose | poses per world |", "|---|---|---|"]
+    for sid, s in settings.items():
+        out.append(f"| {sid} ({s['name']}) | {_cell(s['features_per_pose'], s['features_per_pose_thesis'])}"
+                   f" | {s['poses_mean']:.0f} |")
+    out += ["", *_table("Coverage: fraction of the k-coverable poses eps-covered (not tabulated in "
+                        "the thesis)", metrics, "coverage_mean", None, digits=3)]
+    out += _table("Features used (union of the landmarks; thesis Fig. 8.3, not tabulated)", metrics,
+                  "features_used_mean", None)
+    out += _table("Median seconds per world (decompose call only, one thread)", metrics,
+                  "seconds_median", None, digits=3)
+    for d in sorted(next(iter(settings.values())).get("other_deltas", {}), key=int):
+        out += _other_delta_table(metrics, d)
+    key = f"{OURS}_vs_{REFERENCE}"
+    out += [f"### {OURS} against {REFERENCE}", "",
+            "regions ratio = mean regions of ours / mean regions of B.2 (below 0.9 = at least 10 % "
+            "fewer); coverage difference in fractions of the k-coverable poses.", "",
+            "| Setting | delta | regions ratio | coverage difference | median seconds ratio |",
+            "|---|---|---|---|---|"]
+    for sid, s in settings.items():
+        blocks = [(delta, s.get(key))] + [(int(d), b.get(key)) for d, b in
+                                          sorted(s.get("other_deltas", {}).items(), key=lambda x: int(x[0]))]
+        for d, v in blocks:
+            if v:
+                out.append(f"| {sid} | {d} | {v['regions_ratio']:.3f} | {v['coverage_difference']:+.3f} "
+                           f"| {v['seconds_median_ratio']:.2f} |")
+    opt = metrics["optimum"]
+    out += ["", "### Ratio to the exact optimum (MILP) on windows, delta = 0", ""]
+    if opt["windows"]:
+        out += [f"{opt['windows']} windows (mean {opt['window_poses_mean']:.0f} poses), MILP status "
+                f"{opt['status']}; ratios over the {opt['worlds']} windows solved to optimality "
+                f"(mean optimum {opt['optimum_mean'] or 0:.1f} regions). MILP seconds: median "
+                f"{opt['milp_seconds_median']:.1f}, max {opt['milp_seconds_max']:.1f}.", "",
+                "| Algorithm | mean ratio | max ratio |", "|---|---|---|"]
+        for a, v in opt["ratio_mean"].items():
+            out.append(f"| {a} | {v:.3f} | {opt['ratio_max'][a]:.3f} |")
+    else:
+        out.append("Not computed (simulate.optimum.worlds = 0).")
+    return "\n".join(out) + "\n"

@@ -1,0 +1,184 @@
+"""The simulation experiment of thesis §8.3 ([D0] Ch. 8, SPEC §5.3): every algorithm on every world.
+
+* :func:`world_rows`: one measurement row per (hole threshold δ, algorithm) of one world: regions,
+  mean poses per region (after expansion, SPEC [U18]), features used (union of the landmarks),
+  coverage of the k-coverable poses, and the seconds of the ``decompose`` call alone
+  (``time.perf_counter``, single thread: the kernels are serial). Decompositions of worlds asked
+  for (``check``) are verified with ``check_decomposition`` (an invalid one is a bug and raises);
+  the check costs about half the time of the algorithms, so the pipeline verifies a sample.
+* :func:`window` and :func:`optimum_rows`: the exact optimum (MILP, δ = 0) is out of reach on
+  whole worlds, so it is computed on a square window of poses cut from a world (its visibility
+  sets unchanged), where every algorithm runs at δ = 0 too; rows carry ``instance = "window"``.
+* :func:`batch_table` / :func:`unbatch`: several worlds' visibility tables
+  (``simulator.world_to_table``) as one Arrow table with a ``world`` column, and back.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator, Sequence
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from .decomposition import check_decomposition, decompose, eps_covered, k_coverable
+from .decomposition.exact import solve_exact
+from .errors import InputError
+from .simulator import world_from_table
+from .simulator.table import META_KEY
+from .world import Decomposition, World
+
+BATCH_KEY = b"landmarkdb.worlds"
+EXACT = "MILP"  # the algorithm name of the exact optimum's own rows
+ROW_SCHEMA = pa.schema([
+    ("setting", pa.string()), ("setting_id", pa.int32()), ("world", pa.int32()),
+    ("instance", pa.string()), ("poses", pa.int32()), ("features", pa.int32()),
+    ("features_per_pose", pa.float64()), ("delta", pa.int32()), ("algorithm", pa.string()),
+    ("regions", pa.int32()), ("poses_per_region", pa.float64()), ("features_used", pa.int32()),
+    ("coverage", pa.float64()), ("seconds", pa.float64()), ("optimum", pa.int32()),
+    ("optimum_status", pa.string()), ("optimum_bound", pa.float64()),
+])
+
+
+def _rng(seed: int, setting: int, world: int, stream: int) -> np.random.Generator:
+    """Independent, reproducible streams per world and use (0: window, 1 + i: algorithm i)."""
+    return np.random.default_rng([seed, setting, world, stream])
+
+
+def algorithm_rng(seed: int, setting: int, world: int, index: int) -> np.random.Generator:
+    """The tie-breaking Generator of the ``index``-th configured algorithm on a world."""
+    return _rng(seed, setting, world, 1 + index)
+
+
+def warm_up(algorithms: Sequence[str], k: int, eps: int) -> None:
+    """Run every algorithm and the exact solver once on a tiny world, so that loading the numba
+    kernels is not timed as part of the first world."""
+    tiny = World.from_sets([(i, i + 1) for i in range(5)], [set(range(k + 1))] * 6)
+    for algorithm in algorithms:
+        decompose(tiny, algorithm, k, eps, 1)
+    solve_exact(tiny, k, eps, time_limit=10.0)
+
+
+def _stats(world: World, need: np.ndarray, dec: Decomposition, eps: int) -> dict:
+    """Measurement fields; ``need`` is the k-coverable mask (``decomposition.coverage``'s
+    definition, with the reduced instance computed once per world)."""
+    used = np.unique(np.concatenate(dec.features)) if len(dec) else np.zeros(0)
+    covered = eps_covered(world, list(dec.regions), eps)
+    return {
+        "regions": len(dec),
+        "poses_per_region": float(np.mean([len(r) for r in dec.regions])) if len(dec) else None,
+        "features_used": int(len(used)),
+        "coverage": float((need & covered).sum() / need.sum()) if need.any() else 1.0,
+    }
+
+
+def measure(world: World, need: np.ndarray, algorithm: str, k: int, eps: int, delta: int,
+            phi: float, rng: np.random.Generator, check: bool) -> dict:
+    """Run and time one algorithm; its measurement fields (``need``: the k-coverable mask)."""
+    start = time.perf_counter()
+    dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi)
+    seconds = time.perf_counter() - start
+    if check:
+        problems = check_decomposition(world, dec, k, eps, delta)
+        if problems:
+            raise RuntimeError(f"{algorithm} gave an invalid decomposition: {'; '.join(problems)}")
+    return {**_stats(world, need, dec, eps), "seconds": seconds}
+
+
+def _base(name: str, setting: int, w: int, instance: str, world: World) -> dict:
+    per_pose = np.diff(sp.csr_array(world.visibility).indptr)
+    return {"setting": name, "setting_id": setting, "world": w, "instance": instance,
+            "poses": world.n_poses, "features": world.n_features,
+            "features_per_pose": float(per_pose.mean()) if world.n_poses else 0.0,
+            "optimum": None, "optimum_status": None, "optimum_bound": None}
+
+
+def world_rows(name: str, setting: int, w: int, world: World, algorithms: Sequence[str], k: int,
+               eps: int, deltas: Sequence[int], phi: float, seed: int, check: bool) -> list[dict]:
+    """Measurement rows of every algorithm at every δ on one whole world."""
+    base = _base(name, setting, w, "world", world)
+    need = k_coverable(world, k, eps)
+    rows = []
+    for delta in deltas:
+        for i, algorithm in enumerate(algorithms):
+            fields = measure(world, need, algorithm, k, eps, delta, phi,
+                             algorithm_rng(seed, setting, w, i), check)
+            rows.append({**base, "delta": delta, "algorithm": algorithm, **fields})
+    return rows
+
+
+def window(world: World, grid_ij: np.ndarray, side: int, rng: np.random.Generator) -> World:
+    """The poses of ``world`` in a side x side square of grid cells centred on a random pose (the
+    largest connected part of them), with their edges and visibility sets; features nobody there
+    sees are dropped."""
+    origin = grid_ij[rng.integers(len(grid_ij))] - side // 2
+    inside = np.flatnonzero(((grid_ij >= origin) & (grid_ij < origin + side)).all(axis=1))
+    adj = sp.csr_array(world.adjacency)[inside][:, inside]
+    _, label = connected_components(adj, directed=False)
+    keep = inside[label == np.argmax(np.bincount(label))] if len(inside) else inside
+    vis = sp.csr_array(world.visibility)[keep]
+    seen = np.unique(vis.indices)
+    positions = world.positions[keep] if world.positions is not None else None
+    return World(sp.csr_array(sp.csr_array(world.adjacency)[keep][:, keep]),
+                 sp.csr_array(vis[:, seen]), positions)
+
+
+def optimum_rows(name: str, setting: int, w: int, world: World, grid_ij: np.ndarray, side: int,
+                 algorithms: Sequence[str], k: int, eps: int, phi: float, seed: int,
+                 time_limit: float, node_limit: int) -> list[dict]:
+    """The exact optimum of a window of one world at δ = 0 and every algorithm on that window.
+
+    Each row carries the optimum (when a solution exists) and the MILP status; the row of
+    algorithm ``EXACT`` describes the MILP itself (seconds: candidate search plus MILP).
+    """
+    sub = window(world, grid_ij, side, _rng(seed, setting, w, 0))
+    need = k_coverable(sub, k, eps)
+    res = solve_exact(sub, k, eps, time_limit=time_limit, node_limit=node_limit)
+    base = {**_base(name, setting, w, "window", sub), "delta": 0, "optimum": res.regions,
+            "optimum_status": res.status, "optimum_bound": res.bound}
+    exact = {"regions": None, "poses_per_region": None, "features_used": None, "coverage": None}
+    if res.decomposition is not None:
+        problems = check_decomposition(sub, res.decomposition, k, eps, 0)
+        if problems:
+            raise RuntimeError(f"the MILP gave an invalid decomposition: {'; '.join(problems)}")
+        exact = _stats(sub, need, res.decomposition, eps)
+    rows = [{**base, "algorithm": EXACT, **exact,
+             "seconds": res.candidate_seconds + res.milp_seconds}]
+    for i, algorithm in enumerate(algorithms):
+        fields = measure(sub, need, algorithm, k, eps, 0, phi, algorithm_rng(seed, setting, w, i), True)
+        rows.append({**base, "algorithm": algorithm, **fields})
+    return rows
+
+
+def rows_table(rows: list[dict]) -> pa.Table:
+    """Measurement rows as a table of ``ROW_SCHEMA``."""
+    return pa.Table.from_pylist(rows, schema=ROW_SCHEMA)
+
+
+def batch_table(tables: Sequence[tuple[int, pa.Table]]) -> pa.Table:
+    """Several ``world_to_table`` tables (world index, table) stacked with a ``world`` column."""
+    parts, counts = [], {}
+    for w, table in tables:
+        counts[str(w)] = json.loads(table.schema.metadata[META_KEY])["n_features"]
+        table = table.replace_schema_metadata(None)
+        parts.append(table.add_column(0, "world", pa.array(np.full(table.num_rows, w), pa.int32())))
+    out = pa.concat_tables(parts)
+    return out.replace_schema_metadata({BATCH_KEY: json.dumps({"n_features": counts}).encode()})
+
+
+def unbatch(table: pa.Table, source: str) -> Iterator[tuple[int, World, np.ndarray]]:
+    """(world index, World, grid indices) of every world of a :func:`batch_table` table."""
+    meta = table.schema.metadata or {}
+    if BATCH_KEY not in meta or "world" not in table.column_names:
+        raise InputError(source, "not a batch of simulated worlds (no 'world' column or metadata)")
+    counts = json.loads(meta[BATCH_KEY])["n_features"]
+    for key in sorted(counts, key=int):
+        w = int(key)
+        sub = table.filter(pc.equal(table.column("world"), w)).drop_columns(["world"])
+        sub = sub.replace_schema_metadata({META_KEY: json.dumps({"n_features": counts[key]}).encode()})
+        world, ij = world_from_table(sub, f"{source} (world {w})")
+        yield w, world, ij

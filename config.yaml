@@ -90,8 +90,10 @@ pose_graph:
 # of one pose is excluded as ambiguous. The pose graph is the grid of pose_graph.connectivity.
 classes:
   eps: 5                      # compare poses up to this pose-graph distance (hops; thesis: 5)
-  tau: 250                    # max. L2 distance of a match between uint8 SIFT descriptors (norm ~512)
-  blocks: 8                   # blocks of pose pairs matched as separate jobs (parallelism; >= 1)
+  tau: 250                    # max. L2 distance of a match between uint8 SIFT descriptors (norm ~512);
+                              # ~0.49 x norm: beyond it most mutual nearest neighbours are wrong
+                              # (benchmarks/classes_tau.py on room)
+  blocks: 4                   # blocks of pose pairs matched as separate jobs (parallelism; >= 1)
   truth:                      # scoring against the rendered ground truth (presets only)
     tolerance_m: 0.02         # two keypoints are one scene feature if their 3-D points are this close (m)
     tolerance_rel: 0.15       # ... or closer than this fraction of their mean metric keypoint size
@@ -108,7 +110,7 @@ poses:
   pairs:
     min_correspondences: 20   # m: fewest shared feature classes for a pair of images (>= 5)
     max_partners: 15          # per image keep the partners sharing most classes (0 = every pair)
-    method: magsac            # robust estimator: magsac (OpenCV USAC_MAGSAC, MAGSAC++) or accurate (USAC_ACCURATE)
+    method: accurate          # robust estimator: accurate (OpenCV USAC_ACCURATE) or magsac (USAC_MAGSAC: slower, slightly more accurate)
     threshold_px: 1.0         # RANSAC inlier threshold (px)
     confidence: 0.999         # RANSAC confidence (probability)
     max_iterations: 10000     # RANSAC iteration cap

@@ -81,7 +81,7 @@ def main() -> None:
         r = ct.evaluate(truth, angle, fp, c.class_id, same, tol)
         ex = s["classes_excluded"]
         row = (tau, s["classes_retained_min2_poses"], s["classes_retained_min16_poses"],
-               ex["asymmetric_match"], ex["two_features_one_pose"], ex["asymmetric_match+two_features_one_pose"],
+               *ex.values(),
                r["purity"], r["purity_min16_poses"], r["wrong_image_features"], r["pairwise_precision"],
                r["pairwise_recall"], r["repeated_texture_keypoints_retained"])
         print(" ".join(f"{v:9.4f}" if isinstance(v, float) else f"{v!s:>9}" for v in row), flush=True)

@@ -54,8 +54,8 @@ def main() -> None:
     pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
     xy = keypoint_xy(read_parquet(data / "features.parquet", ["image", "keypoint", "x", "y"]),
                      names, "features.parquet")
-    img, kp, cls = class_rows(read_parquet(data / "classes.parquet", ["image", "keypoint", "class"]),
-                              names, "classes.parquet")
+    classes = read_parquet(data / "classes.parquet", ["image", "keypoint", "class"])
+    img, kp, cls = class_rows(classes, names, "classes.parquet")
     truth = None
     if (data / "gt" / "cameras.parquet").exists():
         truth = read_truth(read_parquet(data / "gt" / "cameras.parquet"), names, "gt")

@@ -322,11 +322,13 @@ def test_tables_round_trip_and_record_reasons():
 
 
 def test_descriptor_matrix_checks_the_column_type():
-    ok = pa.table({"descriptor": pa.FixedSizeListArray.from_arrays(pa.array(np.arange(6, dtype=np.uint8)), 3)})
-    assert descriptor_matrix(ok, "f").tolist() == [[0, 1, 2], [3, 4, 5]]
-    bad = pa.table({"descriptor": pa.FixedSizeListArray.from_arrays(pa.array(np.arange(6.0)), 3)})
-    with pytest.raises(InputError, match="fixed_size_list<uint8>"):
-        descriptor_matrix(bad, "f")
+    values = np.arange(256, dtype=np.uint8)
+    ok = pa.table({"descriptor": pa.FixedSizeListArray.from_arrays(pa.array(values), 128)})
+    assert descriptor_matrix(ok, "f").tolist() == values.reshape(2, 128).tolist()
+    for bad in (pa.array(values.astype(float)), pa.array(values[:6])):
+        table = pa.table({"descriptor": pa.FixedSizeListArray.from_arrays(bad, 128 if len(bad) > 6 else 3)})
+        with pytest.raises(InputError, match=r"fixed_size_list<uint8>\[128\]"):
+            descriptor_matrix(table, "f")
 
 
 def test_summary_counts():
@@ -337,3 +339,12 @@ def test_summary_counts():
     assert s["classes_excluded"]["asymmetric_match"] == 2  # {10} and {20, 19}
     assert s["poses_per_class_histogram"]["3-4"] == 1  # {90, 91, 92}
     assert s["mean_classes_per_pose"] == pytest.approx(1.0)
+
+
+def test_unique_pairs_equals_numpy_unique_rows():
+    rng = np.random.default_rng(2)
+    a, b = rng.integers(0, 50, 2000), rng.integers(0, 7, 2000)
+    rows, counts = np.unique(np.c_[a, b], axis=0, return_counts=True)
+    ua, ub, uc = eq.unique_pairs(a, b)
+    assert np.array_equal(np.c_[ua, ub], rows) and np.array_equal(uc, counts)
+    assert [len(x) for x in eq.unique_pairs(np.zeros(0, int), np.zeros(0, int))] == [0, 0, 0]

@@ -1,4 +1,4 @@
-"""Pairwise motion: class correspondences, robust essential matrix, homography hypotheses, weights."""
+"""Pairwise motion: correspondences, robust essential matrix, homography hypotheses, weights."""
 
 from __future__ import annotations
 

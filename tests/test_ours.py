@@ -4,7 +4,8 @@ rule, the pool search move, and reproducibility."""
 from __future__ import annotations
 
 import numpy as np
-from decomposition_worlds import as_lists, figure_3_1, figure_3_2, figure_4_1, path_world, random_world, worlds
+from decomposition_worlds import (as_lists, figure_3_1, figure_3_2, figure_4_1, path_world,
+                                  random_world, worlds)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numba.typed import List
@@ -46,7 +47,8 @@ def test_hole_rule_drops_a_region_covering_at_most_delta_poses_alone():
     world = path_world([{0}, {0}, {0}, {0}, {1}, {1}])
     dec = decompose(world, NAME, k=1, delta=2)
     assert [r.tolist() for r in dec.regions] == [[0, 1, 2, 3]]
-    assert [h.tolist() for h in dec.holes] == [[4, 5]] and [f.tolist() for f in dec.hole_features] == [[1]]
+    assert [h.tolist() for h in dec.holes] == [[4, 5]]
+    assert [f.tolist() for f in dec.hole_features] == [[1]]
     assert len(decompose(world, NAME, k=1, delta=1)) == 2
 
 

@@ -42,7 +42,8 @@ def test_poses_table_round_trip_and_unknown_images():
     table = poses_table("ours", names, q, c, reg)
     assert table.column_names[2:6] == QUAT_CFW
     q2, c2, reg2 = read_method(table.take([2, 0, 1]), names, "poses")
-    assert np.array_equal(reg2, reg) and np.allclose(q2[reg], q[reg]) and np.allclose(c2[reg], c[reg])
+    assert np.array_equal(reg2, reg)
+    assert np.allclose(q2[reg], q[reg]) and np.allclose(c2[reg], c[reg])
     with pytest.raises(InputError, match="not in poses.csv"):
         image_index(pa.chunked_array([["a.png", "zzz.png"]]), names, "pairs.parquet")
 

@@ -1,4 +1,4 @@
-"""Quaternion helpers: (w, x, y, z) order, Hamilton product, real 4x4 right-multiplication matrix."""
+"""Quaternion helpers: (w, x, y, z) order, Hamilton product, real 4x4 right-product matrix."""
 
 from __future__ import annotations
 

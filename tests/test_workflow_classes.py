@@ -42,12 +42,13 @@ def test_classes_and_visibility(tiny_run, config):
 
     prov = read_provenance(data / "classes.parquet")
     assert prov["stage"] == "classes"
-    assert prov["params"]["eps"] == config["classes"]["eps"] and prov["params"]["tau"] == config["classes"]["tau"]
+    assert {k: prov["params"][k] for k in ("eps", "tau")} == {k: config["classes"][k] for k in ("eps", "tau")}
 
     counts = json.loads((data / "metrics" / "classes.json").read_text())["classes"]
     assert counts["classes_retained"] == cls.max() + 1
     assert counts["image_features"] == classes.num_rows
-    assert sum(counts["classes_excluded"].values()) == len(np.unique(classes.column("component").to_numpy()[~kept]))
+    excluded_components = np.unique(classes.column("component").to_numpy()[~kept])
+    assert sum(counts["classes_excluded"].values()) == len(excluded_components)
     assert sum(counts["poses_per_class_histogram"].values()) == counts["classes_retained"]
 
 

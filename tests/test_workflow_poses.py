@@ -58,7 +58,8 @@ def test_metrics_and_colmap_files(tiny_run):
         assert m["registered"] == poses[poses.method == method].registered.sum()
         for key in ("rot_err_deg_median", "rot_err_deg_max", "pos_err_m_median"):
             assert m[key] is None or m[key] >= 0
-    assert metrics["ours"]["seconds"] == metrics["ours"]["pair_seconds"] + metrics["ours"]["fit_seconds"]
+    ours = metrics["ours"]
+    assert ours["seconds"] == ours["pair_seconds"] + ours["fit_seconds"]
     db = pycolmap.Database.open(data / "colmap" / "database.db")
     try:
         assert db.num_images() == metrics["images"]

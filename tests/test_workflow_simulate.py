@@ -14,31 +14,31 @@ from landmarkdb.sim_report import THESIS_REGIONS
 
 SMALL = {"rectangle": {"width_m": [{"p": 1.0, "normal": [12.0, 1.0]}],
                        "height_m": [{"p": 1.0, "normal": [10.0, 1.0]}]}}
+STAR = {"star": {"sides": [{"p": 1.0, "uniform": [5, 6]}],
+                 "radius_m": [{"p": 1.0, "normal": [6.0, 0.5]}], "angle_jitter": 0.5}}
 OBSTACLES = [{"p": 1.0, "uniform": [1, 2]}]
 
 
 @pytest.mark.slow
-def test_simulate_target(tmp_path, config):
+def test_simulate_target(tmp_path):
     root = copy_workflow(tmp_path / "repo")
     # two of the four settings (one per world shape) keep the job count, hence the runtime, small
     base = yaml.safe_load((root / "config.yaml").read_text())
     base["simulate"]["settings"] = {n: s for n, s in base["simulate"]["settings"].items()
                                     if s["setting"] in (1, 4)}
     (root / "config.yaml").write_text(yaml.safe_dump(base, sort_keys=False))
-    config = base
     overlay = {"simulate": {
         "worlds": 2, "worlds_per_chunk": 2,
         "optimum": {"worlds": 1, "window": 10, "time_limit_s": 20, "node_limit": 200000},
-        "settings": {name: {"perimeter": SMALL if "rectangle" in s["perimeter"] else
-                            {"star": {**s["perimeter"]["star"], "radius_m": [{"p": 1.0, "normal": [6.0, 0.5]}]}},
+        "settings": {name: {"perimeter": SMALL if "rectangle" in s["perimeter"] else STAR,
                             "obstacles": {"count": OBSTACLES}}
-                     for name, s in config["simulate"]["settings"].items()},
+                     for name, s in base["simulate"]["settings"].items()},
     }}
     (root / "overlay.yaml").write_text(yaml.safe_dump(overlay))
     run = snakemake(root, "simulate", "--cores", "2", "--configfile", "overlay.yaml")
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
 
-    sim = config["simulate"]
+    sim = base["simulate"]
     algorithms = sim["algorithms"]
     table = pq.read_table(root / "data/sim/decompositions.parquet").to_pylist()
     whole = [r for r in table if r["instance"] == "world"]

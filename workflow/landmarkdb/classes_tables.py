@@ -13,6 +13,7 @@ import scipy.sparse as sp
 from .dataset import unique_poses
 from .equivalence import REASONS, Classes, Matches
 from .errors import InputError
+from .features import DESCRIPTOR_SIZE, descriptors
 from .pose_graph import grid_adjacency
 
 MATCHES_SCHEMA = pa.schema([
@@ -53,15 +54,16 @@ def feature_poses(feature_image: np.ndarray, poses: pa.Table, pose_ids: np.ndarr
 
 
 def descriptor_matrix(features: pa.Table, source: str) -> np.ndarray:
-    """(N, D) uint8 descriptors of a features table; InputError if the column has another type."""
+    """(N, 128) uint8 descriptors of a features table; InputError if the column has another type."""
     col = features.column("descriptor")
     t = col.type
-    if not (pa.types.is_fixed_size_list(t) and t.value_type == pa.uint8()):
-        raise InputError(source, f"column 'descriptor' must be fixed_size_list<uint8>, got {t}")
+    if not (pa.types.is_fixed_size_list(t) and t.value_type == pa.uint8()
+            and t.list_size == DESCRIPTOR_SIZE):
+        raise InputError(source, f"column 'descriptor' must be fixed_size_list<uint8>[{DESCRIPTOR_SIZE}], "
+                                 f"got {t}")
     if col.null_count:
         raise InputError(source, f"column 'descriptor' has {col.null_count} null value(s)")
-    flat = col.combine_chunks().flatten().to_numpy(zero_copy_only=False)
-    return np.ascontiguousarray(flat.reshape(len(features), t.list_size))
+    return np.ascontiguousarray(descriptors(features))
 
 
 def matches_table(m: Matches) -> pa.Table:

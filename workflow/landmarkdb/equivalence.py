@@ -7,12 +7,16 @@ both directions (mutual nearest neighbours) joins f and f' into one class; the c
 transitive closure of these joins. A class is excluded, as ambiguous, when one of its features
 took part in a one-directional tau-match (as f or as f'), or when it holds two features of one
 pose (local uniqueness, Eq. 6.3). This is the order-independent form of Algorithm 6.3: the
-thesis's union-find with an "excluded" flag that survives merges gives exactly these classes.
+thesis's union-find with an "excluded" flag that survives merges gives exactly these classes
+(tests/test_equivalence.py checks it against a line-by-line transcription on scipy's
+DisjointSet). The closure itself is scipy.sparse.csgraph.connected_components: ~2 s for the
+4.5 M mutual matches of the room preset, where DisjointSet.merge (~6 us each) would take ~30 s.
 
 The nearest-neighbour search is an exact brute force: the squared distances
 |a|^2 + |b|^2 - 2 a.b come from one BLAS product per pose pair, and a compiled scan keeps only the
-entries within tau; the nearest neighbour within tau is the nearest among those. For uint8 descriptors every term is an integer below 2^24, so float32
-arithmetic is exact and the result does not depend on the BLAS or the tiling.
+entries within tau; the nearest neighbour within tau is the nearest among those. For uint8
+descriptors every term is an integer below 2^24, so float32 arithmetic is exact and the result
+does not depend on the BLAS or the tiling.
 """
 
 from __future__ import annotations
@@ -302,6 +306,7 @@ def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
         "classes_retained_min16_poses": int(np.count_nonzero(poses_per_class >= 16)),
         "classes_excluded": {REASONS[r]: int(excl_comp[r]) for r in sorted(REASONS)},
         "image_features_excluded": {REASONS[r]: int(excl_feat[r]) for r in sorted(REASONS)},
+        "largest_component_features": int(np.bincount(classes.component).max(initial=0)),
         "mean_classes_per_pose": float(per_pose.mean()) if n_poses else 0.0,
         "mean_classes_per_pose_min2_poses": float(per_pose_multi.mean()) if n_poses else 0.0,
         "poses_per_class_histogram": dict(zip(labels, (int(h) for h in hist))),

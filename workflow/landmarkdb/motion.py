@@ -1,4 +1,4 @@
-"""Pairwise motion between images from feature-class correspondences ([D0] Algorithm 6.1, SPEC §3.1).
+"""Pairwise motion between images from feature-class correspondences ([D0] Alg. 6.1, SPEC §3.1).
 
 Correspondences: two keypoints of images a and b correspond when they belong to the same
 feature class. A class seen more than once in one image is ambiguous there and gives that image
@@ -250,24 +250,29 @@ def estimate_pairs(corr: Correspondences, xy: list[np.ndarray], K: np.ndarray, *
         cv2.setNumThreads(cv_threads)
     inlier = np.zeros(corr.ptr[-1], dtype=bool)
     rms = np.full(p, np.nan)
-    pair, model, q, t = [], [], [], []
+    pair, model, R, t = [], [], [], []
     for k, m in enumerate(results):
         if m is None:
             pair.append(np.array([k]))
             model.append(np.array([ESSENTIAL]))
-            q.append(np.full((1, 4), np.nan))
+            R.append(np.full((1, 3, 3), np.nan))
             t.append(np.full((1, 3), np.nan))
             continue
         inlier[corr.ptr[k]:corr.ptr[k + 1]] = m.inlier
         rms[k] = m.rms_sampson_px
         pair.append(np.full(len(m.model), k))
         model.append(m.model)
-        q.append(quat.from_matrix(m.R))
+        R.append(m.R)
         t.append(m.t)
+    R_all = np.concatenate(R) if R else np.zeros((0, 3, 3))
+    q = np.full((len(R_all), 4), np.nan)
+    ok = np.all(np.isfinite(R_all), axis=(1, 2))
+    if ok.any():
+        q[ok] = quat.from_matrix(R_all[ok])
     n_in = np.add.reduceat(inlier, corr.ptr[:-1]) if p else np.zeros(0, np.int64)
     ratio = n_in / np.maximum(np.diff(corr.ptr), 1)
     w = np.where(np.isfinite(rms), pair_weight(ratio, n_in, np.nan_to_num(rms), sigma0_px), 0.0)
     cat = (lambda xs, shape: np.concatenate(xs) if xs else np.zeros(shape))
     return PairEstimates(inlier, n_in.astype(np.int32), ratio, rms, w,
-                         cat(pair, 0).astype(np.int64), cat(model, 0).astype(np.int8),
-                         cat(q, (0, 4)), cat(t, (0, 3)))
+                         cat(pair, 0).astype(np.int64), cat(model, 0).astype(np.int8), q,
+                         cat(t, (0, 3)))

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import spsolve
+from scipy.sparse.linalg import splu
 
 from . import quaternion as quat
 
@@ -221,7 +221,7 @@ def refine(q0: np.ndarray, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: np
         B = _tangent_basis(q)
         for H in (JtJ - sp.diags(np.repeat(lam, 3)), JtJ):
             step = np.zeros((n, 3))
-            step[free] = spsolve(H.tocsc(), -g).reshape(-1, 3)
+            step[free] = splu(H.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(-g).reshape(-1, 3)
             cand, new_cost = _line_search(Q, q, B, step, cost)
             if new_cost <= cost:
                 break

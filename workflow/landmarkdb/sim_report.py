@@ -170,7 +170,7 @@ def tables_markdown(metrics: dict) -> str:
                         "the thesis)", metrics, "coverage_mean", None, digits=3)]
     out += _table("Features used (union of the landmarks; thesis Fig. 8.3, not tabulated)", metrics,
                   "features_used_mean", None)
-    out += _table("Median seconds per world (decompose call only, one thread)", metrics,
+    out += _table("Median CPU seconds per world (decompose call only, one thread)", metrics,
                   "seconds_median", None, digits=3)
     for d in sorted(next(iter(settings.values())).get("other_deltas", {}), key=int):
         out += _other_delta_table(metrics, d)

@@ -2,8 +2,9 @@
 
 * :func:`world_rows`: one measurement row per (hole threshold δ, algorithm) of one world: regions,
   mean poses per region (after expansion, SPEC [U18]), features used (union of the landmarks),
-  coverage of the k-coverable poses, and the seconds of the ``decompose`` call alone
-  (``time.perf_counter``, single thread: the kernels are serial). Decompositions of worlds asked
+  coverage of the k-coverable poses, and the CPU seconds of the ``decompose`` call alone
+  (``time.process_time``: the kernels are serial, and on a shared machine CPU time is steadier
+  than wall time). Decompositions of worlds asked
   for (``check``) are verified with ``check_decomposition`` (an invalid one is a bug and raises);
   the check costs about half the time of the algorithms, so the pipeline verifies a sample.
 * :func:`window` and :func:`optimum_rows`: the exact optimum (MILP, δ = 0) is out of reach on
@@ -79,9 +80,9 @@ def _stats(world: World, need: np.ndarray, dec: Decomposition, eps: int) -> dict
 def measure(world: World, need: np.ndarray, algorithm: str, k: int, eps: int, delta: int,
             phi: float, rng: np.random.Generator, check: bool) -> dict:
     """Run and time one algorithm; its measurement fields (``need``: the k-coverable mask)."""
-    start = time.perf_counter()
+    start = time.process_time()
     dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi)
-    seconds = time.perf_counter() - start
+    seconds = time.process_time() - start
     if check:
         problems = check_decomposition(world, dec, k, eps, delta)
         if problems:

@@ -6,17 +6,18 @@ from c_u to c_v in the world frame (the image's measured direction rotated by it
 and a_e > 0 the unknown distance. With c_gauge = 0 the unknowns are
 x = (c_1, …, c_{n−1} without the gauge node, a_1, …, a_r), and the weighted homogeneous system
 W A x = 0 with ‖x‖ = 1 is solved by the smallest eigenvector of (WA)ᵀ(WA): shift-invert Lanczos
-(scipy.sparse.linalg.eigsh) at a tiny negative shift, which keeps the factorised matrix
-positive definite even when the system is exactly consistent. The sign is chosen so that most
-a_e are positive; the ratio of the two smallest singular values tells whether the null space is
-one-dimensional (a unique solution up to scale).
+(scipy.sparse.linalg.eigsh, factorisation with a minimum-degree ordering) at a tiny negative
+shift, which keeps the factorised matrix positive definite even when the system is exactly
+consistent. The sign is chosen so that most a_e are positive; the ratio of the two smallest
+singular values tells whether the null space is one-dimensional (a unique solution up to scale).
 
 Only nodes reached by the incremental construction of SPEC §3.5 are solved for (see
-``fit_positions``). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the solution by more than a
-threshold (or whose a_e came out negative) is dropped and the system solved again; the threshold
-schedule is the rotation fit's (halving from 2^(rounds−1) × max_residual_deg, then repeating at
-max_residual_deg until nothing changes). Nodes left without pairs, outside the largest
-component of the kept pairs or not reached incrementally are unregistered. The scale is arbitrary here; ``alignment.align_similarity``
+``fit_positions``). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the
+solution by more than a threshold (or whose a_e came out negative) is dropped and the system
+solved again; the threshold schedule is the rotation fit's (halving from
+2^(rounds−1) × max_residual_deg, then repeating at max_residual_deg until nothing changes).
+Nodes left without pairs, outside the largest component of the kept pairs or not reached
+incrementally are unregistered. The scale is arbitrary here; ``alignment.align_similarity``
 brings the centres onto known positions (the nominal grid of poses.csv).
 """
 
@@ -26,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import eigsh
+from scipy.sparse.linalg import LinearOperator, eigsh, splu
 from scipy.spatial.transform import Rotation
 
 from .rotation_fit import largest_component
@@ -83,13 +84,17 @@ def system_matrix(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.nda
 def solve_system(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray,
                  gauge: int, rng: np.random.Generator
                  ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Positions (n, 3) with c_gauge = 0, magnitudes (r,), σ_2/σ_1 of the smallest singular values."""
+    """Positions (n, 3) with c_gauge = 0, magnitudes (r,), σ_2/σ_1 (two smallest singular values)."""
     WA = system_matrix(n, u, v, T, w, gauge)
     M = (WA.T @ WA).tocsc()
     dim = M.shape[0]
     shift = -1e-9 * float(M.diagonal().mean())
     k = min(2, dim - 1)
-    vals, vecs = eigsh(M, k=k, sigma=shift, which="LM", v0=rng.standard_normal(dim))
+    # minimum-degree ordering eliminates the magnitudes (6 neighbours each) first: ~50x less
+    # fill-in than eigsh's default factorisation at the size of the room
+    lu = splu((M - shift * sp.eye(dim, format="csc")).tocsc(), permc_spec="MMD_AT_PLUS_A")
+    op = LinearOperator((dim, dim), matvec=lu.solve, dtype=np.float64)
+    vals, vecs = eigsh(M, k=k, sigma=shift, which="LM", OPinv=op, v0=rng.standard_normal(dim))
     order = np.argsort(vals)
     vals, vecs = np.clip(vals[order], 0.0, None), vecs[:, order]
     x = vecs[:, 0]

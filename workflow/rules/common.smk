@@ -115,3 +115,21 @@ def sim_optimum_chunks(setting):
     n = min(SIM["optimum"]["worlds"], SIM["worlds"])
     last = -(-n // SIM["worlds_per_chunk"])
     return [f"data/sim/worlds/{setting}/{c}.parquet" for c in range(last)]
+
+
+def poses_gather_inputs(wildcards):
+    """Inputs of rule poses_gather: every method's poses and timings, ground truth for presets."""
+    root = f"data/{wildcards.dataset}"
+    inputs = {
+        "poses": f"{root}/poses.csv",
+        "pairs": f"{root}/poses/pairs.json",
+        "database": f"{root}/poses/colmap_database.json",
+        "ours": f"{root}/poses/ours.parquet",
+        "ours_summary": f"{root}/poses/ours.json",
+    }
+    for mapper in ("incremental", "global"):
+        inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
+        inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"
+    if is_preset(wildcards.dataset):
+        inputs["truth"] = f"{root}/gt/cameras.parquet"
+    return inputs

@@ -86,23 +86,6 @@ rule poses_colmap_map:
         "../scripts/poses_colmap_map.py"
 
 
-def poses_gather_inputs(wildcards):
-    root = f"data/{wildcards.dataset}"
-    inputs = {
-        "poses": f"{root}/poses.csv",
-        "pairs": f"{root}/poses/pairs.json",
-        "database": f"{root}/poses/colmap_database.json",
-        "ours": f"{root}/poses/ours.parquet",
-        "ours_summary": f"{root}/poses/ours.json",
-    }
-    for mapper in ("incremental", "global"):
-        inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
-        inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"
-    if is_preset(wildcards.dataset):
-        inputs["truth"] = f"{root}/gt/cameras.parquet"
-    return inputs
-
-
 rule poses_gather:
     input:
         unpack(poses_gather_inputs),

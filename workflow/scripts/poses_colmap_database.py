@@ -1,4 +1,4 @@
-"""Snakemake script of rule poses_colmap_database: our keypoints and matches as a COLMAP database."""
+"""Snakemake script of rule poses_colmap_database: our keypoints and matches for COLMAP."""
 
 import json
 

@@ -1,4 +1,4 @@
-"""Snakemake script of rule poses_ours: the thesis's rotation and translation fit (SPEC §3.3-3.4)."""
+"""Snakemake script of rule poses_ours: the thesis's rotation and translation fit (SPEC §3.3-4)."""
 
 import json
 import time

@@ -20,8 +20,9 @@ def main(snakemake):
         check = n % CHECK_EVERY == 0
         rows += world_rows(name, setting, w, world, sim["algorithms"], sim["k"], sim["eps"], deltas,
                            sim["phi"], sim["seed"], check)
-        log.info("%s world %d: %s", name, w, ", ".join(
-            f"{r['algorithm']}@{r['delta']} {r['regions']}" for r in rows[-len(deltas) * len(sim["algorithms"]):]))
+        latest = rows[-len(deltas) * len(sim["algorithms"]):]
+        log.info("%s world %d: %s", name, w,
+                 ", ".join(f"{r['algorithm']}@{r['delta']} {r['regions']}" for r in latest))
     keys = ("k", "eps", "delta", "extra_deltas", "phi", "algorithms", "seed")
     write_parquet(rows_table(rows), snakemake.output[0], stage="simulate_decompose",
                   params={key: sim[key] for key in keys}, inputs={"worlds": source})

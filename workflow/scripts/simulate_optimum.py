@@ -17,16 +17,18 @@ def main(snakemake):
         for w, world, ij in unbatch(read_parquet(source), source):
             if w >= opt["worlds"]:
                 continue
-            new = optimum_rows(name, setting, w, world, ij, opt["window"], sim["algorithms"], sim["k"],
-                               sim["eps"], sim["phi"], sim["seed"], opt["time_limit_s"], opt["node_limit"])
+            new = optimum_rows(name, setting, w, world, ij, opt["window"], sim["algorithms"],
+                               sim["k"], sim["eps"], sim["phi"], sim["seed"], opt["time_limit_s"],
+                               opt["node_limit"])
             exact = next(r for r in new if r["algorithm"] == EXACT)
-            log.info("%s world %d window (%d poses): %s %s regions in %.1f s; %s", name, w, exact["poses"],
-                     exact["optimum_status"], exact["optimum"], exact["seconds"],
+            log.info("%s world %d window (%d poses): %s %s regions in %.1f s; %s", name, w,
+                     exact["poses"], exact["optimum_status"], exact["optimum"], exact["seconds"],
                      ", ".join(f"{r['algorithm']} {r['regions']}" for r in new if r is not exact))
             rows += new
     keys = ("k", "eps", "phi", "algorithms", "seed", "optimum")
+    inputs = {f"worlds_{i}": p for i, p in enumerate(snakemake.input)}
     write_parquet(rows_table(rows), snakemake.output[0], stage="simulate_optimum",
-                  params={key: sim[key] for key in keys}, inputs={f"worlds_{i}": p for i, p in enumerate(snakemake.input)})
+                  params={key: sim[key] for key in keys}, inputs=inputs)
 
 
 stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

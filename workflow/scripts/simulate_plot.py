@@ -13,14 +13,17 @@ def main(snakemake):
     plot = sim["plot"]
     settings = settings_from_config(sim)
     if plot["setting"] not in settings:
-        raise InputError("config.yaml:simulate.plot.setting", f"no setting named {plot['setting']!r}")
+        raise InputError("config.yaml:simulate.plot.setting",
+                         f"no setting named {plot['setting']!r}")
     if plot["algorithm"] not in sim["algorithms"]:
         raise InputError("config.yaml:simulate.plot.algorithm",
                          f"{plot['algorithm']!r} is not one of simulate.algorithms")
     params = settings[plot["setting"]]
     world, geometry = generate_world(params, world_rng(sim["seed"], params.setting, plot["world"]))
-    rng = algorithm_rng(sim["seed"], params.setting, plot["world"], sim["algorithms"].index(plot["algorithm"]))
-    dec = decompose(world, plot["algorithm"], sim["k"], sim["eps"], sim["delta"], rng=rng, phi=sim["phi"])
+    index = sim["algorithms"].index(plot["algorithm"])
+    rng = algorithm_rng(sim["seed"], params.setting, plot["world"], index)
+    dec = decompose(world, plot["algorithm"], sim["k"], sim["eps"], sim["delta"], rng=rng,
+                    phi=sim["phi"])
     title = (f"setting {params.setting} ({plot['setting']}), world {plot['world']}: {plot['algorithm']}, "
              f"{len(dec)} regions, coverage {coverage(world, dec, sim['k'], sim['eps']):.2f} "
              f"(k={sim['k']}, eps={sim['eps']}, delta={sim['delta']})")

@@ -32,6 +32,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from ..errors import InputError
 from ..world import Decomposition, World
 from . import _kernels
+from .driver import expand
 from .incidence import Incidence, flatten
 from .params import check_eps, check_k
 from .reduction import shrink_visibility
@@ -247,9 +248,9 @@ def candidate_regions(world: World, k: int, node_limit: int = 2_000_000) -> tupl
 class ExactResult:
     """Outcome of :func:`solve_exact`.
 
-    status: "optimal" (proven), "time limit" (best cover found in time, ``bound`` its lower
+    status: "optimal" (proven), "time limit" (the best cover found in time; ``bound`` is a lower
     bound), "candidate limit" (the candidate search stopped early: nothing proven, no solution)
-    or "infeasible time limit" (no cover found in time). decomposition is None without a solution.
+    or "no solution in time". decomposition is None without a solution.
     regions: the number of regions of the solution; bound: HiGHS's proven lower bound.
     """
 
@@ -275,7 +276,6 @@ def solve_exact(
     k, eps = check_k(k), check_eps(eps)
     if not time_limit > 0:
         raise InputError("time_limit", f"must be > 0 seconds, got {time_limit!r}")
-    from .driver import expand  # driver imports the algorithm registry; avoid a cycle
 
     reduced = shrink_visibility(world, eps)
     inc = Incidence.from_world(reduced)
@@ -296,8 +296,10 @@ def solve_exact(
                options={"time_limit": float(time_limit), "disp": False})
     milp_s = time.perf_counter() - start
     bound = getattr(res, "mip_dual_bound", None)
+    if res.status not in (0, 1):
+        raise RuntimeError(f"HiGHS failed on a feasible set cover: status {res.status}, {res.message}")
     if res.x is None:
-        return ExactResult(None, "infeasible time limit", None, bound, len(cands), cand_s, milp_s)
+        return ExactResult(None, "no solution in time", None, bound, len(cands), cand_s, milp_s)
     chosen = np.flatnonzero(res.x > 0.5)
     area_sizes = inc.area_sizes
     regions, features = [], []

@@ -80,8 +80,8 @@ def build_sim_report(metrics: dict, world_png: bytes | None, benchmarks: Mapping
 
     intro = [h.paragraph(f"Random worlds of thesis §8.1–8.2 (four settings), every decomposition "
                          f"algorithm on each, with k = {h.fmt(k)}, eps = {h.fmt(eps)} and "
-                         f"delta = {h.fmt(delta)}. Means over worlds; cells read “ours (thesis)”. Poses per region are counted "
-                         "after expansion by eps.")]
+                         f"delta = {h.fmt(delta)}. Means over worlds; cells read “ours (thesis)”. "
+                         "Poses per region are counted after expansion by eps.")]
     if settings:
         rows = [[f"{sid} ({s.get('name', '')})", s.get("worlds"), s.get("poses_mean"),
                  s.get("features_per_pose"), s.get("features_per_pose_thesis")] for sid, s in settings]

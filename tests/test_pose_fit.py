@@ -81,3 +81,16 @@ def test_a_wrong_pair_is_rejected(views_and_pairs):
     worse = fit(views, bad)
     assert worse.diagnostics["pairs_kept_rotation"] == good.diagnostics["pairs_kept_rotation"] - 1
     assert quat.angle_deg(worse.q_cam_from_world, good.q_cam_from_world).max() < 0.2
+
+
+@pytest.mark.parametrize("heading_sigma_deg", [1.5, 0.0])
+def test_no_usable_pair_registers_nothing(heading_sigma_deg):
+    empty = dict(a=np.zeros(0, int), b=np.zeros(0, int), pair=np.zeros(0, int),
+                 homography=np.zeros(0, bool), q_b_from_a=np.zeros((0, 4)),
+                 t_b_from_a=np.zeros((0, 3)), weight=np.zeros(0))
+    result = fit_poses(np.repeat(np.arange(3), 2), np.random.default_rng(0).random((3, 2)),
+                       np.tile([0.0, 90.0], 3), 500.0, empty,
+                       heading_sigma_deg=heading_sigma_deg, rotation=ROTATION,
+                       translation=TRANSLATION, rng=np.random.default_rng(0))
+    assert not result.registered.any() and np.isnan(result.centres).all()
+    assert result.diagnostics["scale_m_per_unit"] is None

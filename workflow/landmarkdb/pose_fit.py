@@ -125,7 +125,8 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
         "rotation_residual_deg_median": _nanmedian(rot.residual_deg[: len(a)][use]),
         "direction_residual_deg_median": _nanmedian(tra.residual_deg[tra.kept]),
         "rotation_iterations": rot.iterations,
-        "singular_value_ratio": tra.singular_ratio,
+        "singular_value_ratio": (tra.singular_ratio if np.isfinite(tra.singular_ratio)
+                                 else None),
         "poses_registered": int(nodes.sum()),
         "scale_m_per_unit": s,
     }

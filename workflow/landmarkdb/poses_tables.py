@@ -16,7 +16,6 @@ QUAT_CFW = ["qw_cam_from_world", "qx_cam_from_world", "qy_cam_from_world", "qz_c
 CENTRE = ["center_x", "center_y", "center_z"]
 QUAT_BA = ["qw_b_from_a", "qx_b_from_a", "qy_b_from_a", "qz_b_from_a"]
 T_BA = ["tx_b_from_a", "ty_b_from_a", "tz_b_from_a"]
-METHODS = ("ours", "colmap_incremental", "colmap_global", "truth")
 MODELS = ("essential", "homography")  # indexed by motion.ESSENTIAL, motion.HOMOGRAPHY
 
 

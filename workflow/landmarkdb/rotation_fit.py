@@ -107,6 +107,8 @@ def _vote(k: int, q: np.ndarray, known: np.ndarray, inc, q_ij: np.ndarray, w: np
     sl = slice(ptr[k], ptr[k + 1])
     m = known[other[sl]]
     e, o, k_first = edge[sl][m], other[sl][m], first[sl][m]
+    if len(e) == 0:  # no placed neighbour (an isolated root): nothing to vote with
+        return q[k]
     cand = np.where(k_first[:, None], quat.multiply(q[o], quat.conjugate(q_ij[e])),
                     quat.multiply(q[o], q_ij[e]))
     dots = cand @ cand.T
@@ -315,7 +317,7 @@ def _best_in_group(res: np.ndarray, group: np.ndarray, threshold: float) -> np.n
     """Rows within ``threshold`` that have the smallest residual of their group (first on ties)."""
     r = np.where(np.isfinite(res), res, np.inf)
     order = np.lexsort((np.arange(len(r)), r, group))
-    first = np.r_[True, group[order][1:] != group[order][:-1]]
+    first = np.r_[True, group[order][1:] != group[order][:-1]][: len(r)]
     best = np.zeros(len(r), dtype=bool)
     best[order[first]] = True
     return best & (r <= threshold)

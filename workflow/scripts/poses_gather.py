@@ -8,15 +8,14 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_metrics import poses_metrics
+from landmarkdb.pose_metrics import ESTIMATES, poses_metrics
 from landmarkdb.poses_tables import poses_table, read_method, read_truth
 
 
 def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     names = read_poses(inp.poses).column("image").to_pylist()
-    methods = {m: read_method(read_parquet(inp[m]), names, inp[m])
-               for m in ("ours", "colmap_incremental", "colmap_global")}
+    methods = {m: read_method(read_parquet(inp[m]), names, inp[m]) for m in ESTIMATES}
     if "truth" in inp.keys():
         methods["truth"] = read_truth(read_parquet(inp.truth), names, inp.truth)
     load = lambda path: json.loads(open(path).read())  # noqa: E731

@@ -111,3 +111,13 @@ def test_bad_image_files(tmp_path):
         read_gray(d / "text.png", cam)
     with pytest.raises(InputError, match=r"good.png: is 64x48 px but camera.yaml says 80x60"):
         read_gray(d / "good.png", Camera(80, 60, 50.0, 50.0, 39.5, 29.5))
+
+
+def test_pose_rows_maps_ids_and_names_unknown_ones():
+    from landmarkdb.dataset import pose_rows
+
+    ids = np.array([3, 7, 9])
+    assert pose_rows(ids, np.array([9, 3, 3]), "vis.parquet").tolist() == [2, 0, 0]
+    for bad in ([4], [10]):
+        with pytest.raises(InputError, match="vis.parquet: column 'pose' holds ids"):
+            pose_rows(ids, np.array(bad), "vis.parquet")

@@ -194,3 +194,12 @@ def read_gray(path: str | os.PathLike, camera: Camera) -> np.ndarray:
         raise InputError(p, f"is {img.shape[1]}x{img.shape[0]} px but camera.yaml says "
                             f"{camera.width}x{camera.height}")
     return img
+
+
+def pose_rows(pose_ids: np.ndarray, values: np.ndarray, source: str | os.PathLike) -> np.ndarray:
+    """Row indices into the sorted ``pose_ids`` of the pose ids ``values`` read from ``source``."""
+    values = np.asarray(values)
+    index = np.searchsorted(pose_ids, values)
+    if len(values) and (index.max() >= len(pose_ids) or (pose_ids[index] != values).any()):
+        raise InputError(source, "column 'pose' holds ids that are not in poses.csv")
+    return index

@@ -7,8 +7,7 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import read_poses, unique_poses
-from landmarkdb.errors import InputError
+from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.filtering import FilterParams, filter_visibility
 from landmarkdb.logs import log
 
@@ -18,11 +17,7 @@ def main(snakemake):
     params = FilterParams(**snakemake.params.filter)
     poses = unique_poses(read_poses(inp.poses))
     vis = read_parquet(inp.visibility, ["pose", "class"])
-    pose_of_row = np.asarray(vis.column("pose"))
-    index = np.searchsorted(poses["pose"], pose_of_row)
-    if len(pose_of_row) and (index.max() >= len(poses["pose"]) or
-                             (poses["pose"][np.minimum(index, len(poses["pose"]) - 1)] != pose_of_row).any()):
-        raise InputError(inp.visibility, "column 'pose' holds ids that are not in poses.csv")
+    index = pose_rows(poses["pose"], vis.column("pose"), inp.visibility)
     res = filter_visibility(poses["grid_i"], poses["grid_j"], index, np.asarray(vis.column("class")), params)
     inputs = {"visibility": inp.visibility, "poses": inp.poses}
     table = pa.table({"pose": poses["pose"][res["pose_index"]].astype(np.int32),

@@ -6,9 +6,8 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import read_poses, unique_poses
+from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import check_decomposition, decompose
-from landmarkdb.errors import InputError
 from landmarkdb.logs import log
 from landmarkdb.regions import regions_table, summary, visibility_world
 
@@ -20,9 +19,7 @@ def main(snakemake):
     poses = unique_poses(read_poses(inp.poses))
     vis = read_parquet(inp.visibility, ["pose", "class"])
     pose_ids = poses["pose"]
-    index = np.searchsorted(pose_ids, np.asarray(vis.column("pose")))
-    if len(index) and (index.max() >= len(pose_ids) or (pose_ids[index] != np.asarray(vis.column("pose"))).any()):
-        raise InputError(inp.visibility, "column 'pose' holds ids that are not in poses.csv")
+    index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
     world, classes = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
                                       index, np.asarray(vis.column("class")), p.connectivity)
     dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi)

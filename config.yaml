@@ -94,6 +94,12 @@ classes:
                               # ~0.49 x norm: beyond it most mutual nearest neighbours are wrong
                               # (benchmarks/classes_tau.py on room)
   blocks: 4                   # blocks of pose pairs matched as separate jobs (parallelism; >= 1)
+  geometry:                   # our addition to Alg. 6.3 (landmarkdb/classes_geometry.py): a retained class
+                              # must be one scene point under the nominal poses of poses.csv (level
+                              # cameras at one height); otherwise it is excluded as inconsistent_geometry
+    max_ray_residual_deg: 3.0 # largest angle between a member's viewing ray and the triangulated point
+                              # (deg; ~3x the nominal heading error; 0 switches the check off)
+    max_size_ratio: 1.5       # largest ratio of two members' metric keypoint sizes (size x depth / fx)
   truth:                      # scoring against the rendered ground truth (presets only)
     tolerance_m: 0.02         # two keypoints are one scene feature if their 3-D points are this close (m)
     tolerance_rel: 0.15       # ... or closer than this fraction of their mean metric keypoint size

@@ -39,18 +39,22 @@ def pose_graph(poses: pa.Table, connectivity: int) -> tuple[np.ndarray, sp.csr_a
     return up["pose"].astype(np.int64), grid_adjacency(up["grid_i"], up["grid_j"], connectivity)
 
 
-def feature_poses(feature_image: np.ndarray, poses: pa.Table, pose_ids: np.ndarray,
-                  source: str) -> np.ndarray:
-    """Pose index of every feature (the panorama of its pose); InputError for unknown images."""
-    names = np.asarray(poses.column("image").to_pylist(), dtype=object)
-    image_pose = np.searchsorted(pose_ids, np.asarray(poses.column("pose"), dtype=np.int64))
-    lookup = dict(zip(names, image_pose))
+def feature_image_rows(feature_image: np.ndarray, poses: pa.Table, source: str) -> np.ndarray:
+    """Row of poses.csv of every feature's image; InputError for images not in poses.csv."""
+    lookup = {name: row for row, name in enumerate(poses.column("image").to_pylist())}
     unique, inverse = np.unique(np.asarray(feature_image, dtype=object), return_inverse=True)
     missing = [n for n in unique if n not in lookup]
     if missing:
         raise InputError(source, f"column 'image': {len(missing)} image(s) not in poses.csv, "
                                  f"e.g. {missing[0]!r}")
     return np.array([lookup[n] for n in unique], dtype=np.int64)[inverse]
+
+
+def feature_poses(feature_image: np.ndarray, poses: pa.Table, pose_ids: np.ndarray,
+                  source: str) -> np.ndarray:
+    """Pose index of every feature (the panorama of its pose); InputError for unknown images."""
+    image_pose = np.searchsorted(pose_ids, np.asarray(poses.column("pose"), dtype=np.int64))
+    return image_pose[feature_image_rows(feature_image, poses, source)]
 
 
 def descriptor_matrix(features: pa.Table, source: str) -> np.ndarray:

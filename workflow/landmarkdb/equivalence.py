@@ -30,10 +30,12 @@ from scipy.sparse.csgraph import connected_components
 
 ASYMMETRIC = 1  # a member took part in a one-directional tau-match
 SAME_POSE = 2  # two members are features of the same pose (Eq. 6.3)
+INCONSISTENT = 4  # not one scene point under the nominal poses (classes_geometry; not the thesis's)
 REASONS = {
     ASYMMETRIC: "asymmetric_match",
     SAME_POSE: "two_features_one_pose",
     ASYMMETRIC | SAME_POSE: "asymmetric_match+two_features_one_pose",
+    INCONSISTENT: "inconsistent_geometry",
 }
 _TILE_ENTRIES = 1 << 24  # distance-matrix entries computed per BLAS call (64 MB of float32);
 # one large product is ~1.7x faster than cache-sized tiles with OpenBLAS, so tile only for memory
@@ -88,7 +90,8 @@ class Classes:
 
     component: (N,) int64, the connected component of the mutual-match graph (every feature has
                one; numbered by smallest member).
-    reason:    (N,) uint8, bit flags ASYMMETRIC | SAME_POSE of the feature's component, 0 if kept.
+    reason:    (N,) uint8, bit flags ASYMMETRIC | SAME_POSE of the feature's component, or
+               INCONSISTENT (set by classes_geometry on a class both rules kept), 0 if kept.
     class_id:  (N,) int64, the retained class (0..n_classes-1, numbered by smallest member), -1 if
                the component is excluded.
     """
@@ -287,8 +290,8 @@ def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
     """Counts for the log and the metrics: classes retained and excluded, poses per class."""
     comp_reason = np.zeros(int(classes.component.max(initial=-1)) + 1, dtype=np.uint8)
     comp_reason[classes.component] = classes.reason
-    excl_feat = np.bincount(classes.reason, minlength=4)
-    excl_comp = np.bincount(comp_reason, minlength=4)
+    excl_feat = np.bincount(classes.reason, minlength=max(REASONS) + 1)
+    excl_comp = np.bincount(comp_reason, minlength=max(REASONS) + 1)
     pose_idx, cls = visibility_pairs(feature_pose, classes.class_id)
     poses_per_class = np.bincount(cls, minlength=classes.n_classes)
     edges = [*size_bins, np.iinfo(np.int64).max]

@@ -33,6 +33,7 @@ rule classes_gather:
                       block=range(config["classes"]["blocks"])),
         features="data/{dataset}/features.parquet",
         poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
     output:
         classes="data/{dataset}/classes.parquet",
         visibility="data/{dataset}/visibility.parquet",
@@ -42,6 +43,7 @@ rule classes_gather:
         tau=config["classes"]["tau"],
         blocks=config["classes"]["blocks"],
         connectivity=config["pose_graph"]["connectivity"],
+        geometry=config["classes"]["geometry"],
     log:
         "data/{dataset}/logs/classes/gather.log",
     benchmark:

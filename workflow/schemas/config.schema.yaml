@@ -186,11 +186,11 @@ properties:
     additionalProperties: false
     required: [algorithms, k, eps, delta, seed, phi]
     properties:
-      algorithms:
+      algorithms:  # the names of landmarkdb.decomposition.ALGORITHMS
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: string, pattern: "^[A-Za-z0-9.+-]+$"}
+        items: {enum: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]}
       k: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
       eps: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0}}
       delta: {type: integer, minimum: 0}
@@ -205,11 +205,18 @@ properties:
   classes:
     type: object
     additionalProperties: false
-    required: [eps, tau, blocks, truth]
+    required: [eps, tau, blocks, geometry, truth]
     properties:
       eps: {type: integer, minimum: 1}
       tau: {$ref: "#/$defs/positive"}
       blocks: {type: integer, minimum: 1, maximum: 4096}
+      geometry:
+        type: object
+        additionalProperties: false
+        required: [max_ray_residual_deg, max_size_ratio]
+        properties:
+          max_ray_residual_deg: {type: number, minimum: 0, maximum: 180}
+          max_size_ratio: {type: number, minimum: 1}
       truth:
         type: object
         additionalProperties: false

@@ -2,11 +2,14 @@
 
 import json
 
+import numpy as np
+
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_tables import (classes_table, feature_poses, matches_from_table, pose_graph,
-                                       visibility_table)
-from landmarkdb.dataset import read_poses
+from landmarkdb.classes_geometry import consistent_classes
+from landmarkdb.classes_tables import (classes_table, feature_image_rows, matches_from_table,
+                                       pose_graph, visibility_table)
+from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
 from landmarkdb.logs import log
 
@@ -15,18 +18,28 @@ def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
     poses = read_poses(inp.poses)
     pose_ids, _ = pose_graph(poses, int(par.connectivity))
-    features = read_parquet(inp.features, columns=["image", "keypoint"])
-    feature_pose = feature_poses(features.column("image").to_numpy(zero_copy_only=False), poses,
-                                 pose_ids, inp.features)
+    camera = read_camera(inp.camera)
+    features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
+    rows = feature_image_rows(features.column("image").to_numpy(zero_copy_only=False), poses,
+                              inp.features)
+    feature_pose = np.searchsorted(pose_ids, np.asarray(poses.column("pose"), dtype=np.int64))[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
     classes = equivalence_classes(feature_pose, matches)
+    geo = par.geometry
+    if geo["max_ray_residual_deg"] > 0:
+        def floats(table, name):
+            return np.asarray(table.column(name), dtype=np.float64)
+        classes = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
+                                     floats(features, "size"), floats(poses, "x")[rows],
+                                     floats(poses, "y")[rows], floats(poses, "yaw_deg")[rows],
+                                     geo["max_ray_residual_deg"], geo["max_size_ratio"])
     counts = summary(classes, feature_pose, len(pose_ids))
     counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),
                   one_way_matches=len(matches.one_way))
     for key, value in counts.items():
         log.info("%s: %s", key, value)
-    params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity}
-    inputs = {"features": inp.features, "poses": inp.poses}
+    params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity, "geometry": dict(geo)}
+    inputs = {"features": inp.features, "poses": inp.poses, "camera": inp.camera}
     write_parquet(classes_table(features, pose_ids, feature_pose, classes), out.classes,
                   stage="classes", params=params, inputs=inputs)
     pose_index, class_id = visibility_pairs(feature_pose, classes.class_id)

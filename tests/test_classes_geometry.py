@@ -71,25 +71,26 @@ def sideways(ys, heading=0.0, size=0.05):
     return [((0.0, y), heading, size) for y in ys]
 
 
-def test_two_tiles_of_one_design_are_excluded():
+def test_the_copy_on_the_next_tile_leaves_the_class():
     # A floor-tile corner and its copy on the next tile, 0.6 m over: the cameras 0.6 m over see
     # the copy at the very same pixel, so descriptors cannot tell them apart; the rays can.
     near = np.array([3.0, 0.3, -1.0])
     classes, arrays = observe([near, near + [0, 0.6, 0], near],
-                              [sideways([0.0, 0.25]), sideways([0.6, 0.85]), sideways([0.0, 0.25, 0.5])])
-    ids = np.r_[0, 0, 0, 0, 1, 1, 1]
+                              [sideways([0.0, 0.25, 0.5]), sideways([0.6, 0.85]), sideways([0.0, 0.25])])
+    ids = np.r_[0, 0, 0, 0, 0, 1, 1]
     classes = Classes(ids, np.zeros(7, np.uint8), ids)
     out = run(classes, arrays)
-    assert (out.class_id[:4] == -1).all() and (out.reason[:4] == INCONSISTENT).all()
-    assert (out.class_id[4:] == 0).all() and (out.reason[4:] == 0).all()  # renumbered
+    np.testing.assert_array_equal(out.class_id, [0, 0, 0, -1, -1, 1, 1])
+    np.testing.assert_array_equal(out.reason, [0, 0, 0, INCONSISTENT, INCONSISTENT, 0, 0])
+    assert (run(classes, arrays, residual=30.0).class_id == ids).all()  # a loose bound keeps all
 
 
-def test_a_class_of_two_sizes_is_excluded():
+def test_a_member_of_another_size_leaves_the_class():
     p = np.array([4.0, 0.0, 0.2])
     obs = [((0.0, 0.0), 0.0, 0.05), ((0.25, 0.0), 0.0, 0.05), ((0.5, 0.0), 0.0, 0.10)]
     classes, arrays = observe([p], [obs])
-    assert (run(classes, arrays).class_id == -1).all()
-    assert (run(classes, arrays, ratio=2.5).class_id == 0).all()
+    np.testing.assert_array_equal(run(classes, arrays).class_id, [0, 0, -1])
+    np.testing.assert_array_equal(run(classes, arrays, ratio=5.0).class_id, [0, 0, 0])
 
 
 @pytest.mark.parametrize("residual", [0.5, 3.0])
@@ -102,11 +103,11 @@ def test_single_features_and_excluded_classes_are_untouched(residual):
     np.testing.assert_array_equal(out.reason, [0, 1, 1, 1])
 
 
-def test_a_point_behind_a_camera_is_inconsistent():
-    p = np.array([2.0, 0.0, 0.0])
+def test_a_view_from_behind_leaves_the_class():
+    p = np.array([2.0, 0.6, 0.3])
     classes, arrays = observe([p], [track(3)])
     u, v, size, cx, cy, yaw = arrays
     yaw = yaw.copy()
     yaw[0] += 180.0  # the same pixel seen by a camera looking the other way
     out = run(classes, [u, v, size, cx, cy, yaw])
-    assert (out.class_id == -1).all()
+    np.testing.assert_array_equal(out.class_id, [-1, 0, 0])

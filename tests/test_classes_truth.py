@@ -45,6 +45,15 @@ def test_same_feature_relation():
     assert not ct.same_feature(t, turned, np.array([0]), np.array([1]), TOL)[0]
 
 
+def test_a_drifting_chain_is_impure_pairwise_but_has_no_wrong_member():
+    # one feature seen from three poses, detected 1.5 cm further along at each: the ends are
+    # 3 cm apart (not the same feature), the middle one agrees with both
+    t = truth([[0, 0, 0], [0.015, 0, 0], [0.03, 0, 0]], [0.01] * 3)
+    pose = np.arange(3)
+    s = ct.evaluate(t, np.zeros(3), pose, np.zeros(3, np.int64), (np.zeros(0, int), np.zeros(0, int)), TOL)
+    assert s["purity"] == 0.0 and s["purity_majority"] == 1.0 and s["wrong_image_features"] == 0
+
+
 def test_scores_on_a_hand_made_case():
     # path of poses 0 - 1 - 2. Scene points A, B, C. Keypoints (pose, point):
     # 0:(0,A) 1:(1,A) 2:(2,A) 3:(0,B) 4:(1,B) 5:(2,C, repeated texture) 6:(0,A) excluded
@@ -56,6 +65,7 @@ def test_scores_on_a_hand_made_case():
     s = ct.evaluate(t, np.zeros(7), pose, class_id, ct.true_pairs(t, np.zeros(7), pose, dist, 2, TOL), TOL)
     assert s["truth_classes_evaluated"] == 2
     assert s["purity"] == 0.5 and s["impure_classes"] == 1 and s["wrong_image_features"] == 1
+    assert s["purity_majority"] == 0.5  # class 1's best member (3) disagrees with 5
     assert s["pairwise_precision"] == pytest.approx(4 / 6)  # class 1: (3,4) right, (3,5), (4,5) wrong
     # true pairs from different poses: A (0,1) (0,2) (1,2) (6,1) (6,2), B (3,4); found all but 6's
     assert s["true_pairs_within_eps"] == 6 and s["pairwise_recall"] == pytest.approx(4 / 6)

@@ -14,7 +14,9 @@ Scores (SPEC §3.8 reports 1 wrong feature in 897 classes):
 
 * purity: fraction of retained classes (seen from >= 2 poses) whose members are pairwise the
   same scene feature; ``wrong_image_features`` counts the members that disagree with the
-  member agreeing with most others.
+  member agreeing with most others, and ``purity_majority`` is the fraction of classes with no
+  such member (the thesis's count: a class of one feature whose detections drift a little along
+  a chain of views is impure pairwise but has no wrong member).
 * precision: of all pairs of keypoints put in one retained class, the fraction that are the
   same scene feature.
 * recall: of all pairs of keypoints that are the same scene feature and come from different
@@ -190,6 +192,7 @@ def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, 
     np.add.at(agree, p[good], 1)
     np.add.at(agree, q[good], 1)
     wrong = 0
+    majority_pure = multi & (bad_pairs == 0)
     for c in np.flatnonzero(bad_pairs > 0):
         s, n = starts[c], sizes[c]
         best = s + int(np.argmax(agree[s:s + n]))
@@ -197,6 +200,7 @@ def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, 
         ok = same_feature(truth, angle, np.full(n, order[best]), others, tol)
         ok[best - s] = True
         wrong += int(np.count_nonzero(~ok))
+        majority_pure[c] = multi[c] and ok.all()
 
     # recall over the pairs Algorithm 6.3 can relate
     ti, tj = same_pairs
@@ -211,6 +215,7 @@ def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, 
         "purity": _ratio(np.count_nonzero(multi & (bad_pairs == 0)), np.count_nonzero(multi)),
         "truth_classes_evaluated_min16_poses": int(np.count_nonzero(big)),
         "purity_min16_poses": _ratio(np.count_nonzero(big & (bad_pairs == 0)), np.count_nonzero(big)),
+        "purity_majority": _ratio(np.count_nonzero(majority_pure), np.count_nonzero(multi)),
         "impure_classes": int(np.count_nonzero(multi & (bad_pairs > 0))),
         "wrong_image_features": wrong,
         "pairwise_precision": _ratio(np.count_nonzero(good), len(good)),

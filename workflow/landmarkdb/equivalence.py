@@ -91,7 +91,7 @@ class Classes:
     component: (N,) int64, the connected component of the mutual-match graph (every feature has
                one; numbered by smallest member).
     reason:    (N,) uint8, bit flags ASYMMETRIC | SAME_POSE of the feature's component, or
-               INCONSISTENT (set by classes_geometry on a class both rules kept), 0 if kept.
+               INCONSISTENT (a member classes_geometry removed from a kept class), 0 if kept.
     class_id:  (N,) int64, the retained class (0..n_classes-1, numbered by smallest member), -1 if
                the component is excluded.
     """
@@ -289,7 +289,8 @@ def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
             size_bins: tuple[int, ...] = (1, 2, 3, 5, 9, 16, 33, 65, 129)) -> dict:
     """Counts for the log and the metrics: classes retained and excluded, poses per class."""
     comp_reason = np.zeros(int(classes.component.max(initial=-1)) + 1, dtype=np.uint8)
-    comp_reason[classes.component] = classes.reason
+    thesis = classes.reason != INCONSISTENT  # removed members leave their class retained
+    comp_reason[classes.component[thesis]] = classes.reason[thesis]
     excl_feat = np.bincount(classes.reason, minlength=max(REASONS) + 1)
     excl_comp = np.bincount(comp_reason, minlength=max(REASONS) + 1)
     pose_idx, cls = visibility_pairs(feature_pose, classes.class_id)
@@ -307,7 +308,7 @@ def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
         "classes_retained": int(classes.n_classes),
         "classes_retained_min2_poses": int(np.count_nonzero(poses_per_class >= 2)),
         "classes_retained_min16_poses": int(np.count_nonzero(poses_per_class >= 16)),
-        "classes_excluded": {REASONS[r]: int(excl_comp[r]) for r in sorted(REASONS)},
+        "classes_excluded": {REASONS[r]: int(excl_comp[r]) for r in sorted(REASONS) if r != INCONSISTENT},
         "image_features_excluded": {REASONS[r]: int(excl_feat[r]) for r in sorted(REASONS)},
         "largest_component_features": int(np.bincount(classes.component).max(initial=0)),
         "mean_classes_per_pose": float(per_pose.mean()) if n_poses else 0.0,

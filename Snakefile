@@ -39,7 +39,7 @@ rule all:
 rule render:
     localrule: True
     input:
-        dataset_inputs(DATASET),
+        **dataset_inputs(DATASET),
 
 
 rule features:

@@ -82,6 +82,9 @@ features:
 # --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j --------
 pose_graph:
   connectivity: 4             # adjacent grid cells: 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
+  snap_spacing: 0.25          # for a poses.csv without grid_i, grid_j: each pose's x, y is rounded to a grid
+                              # of this spacing with origin at the minimum x, y (m); two poses in one
+                              # cell stop the run. Ignored when poses.csv gives grid indices.
 
 # --- Stage "classes": feature equivalence classes (thesis Algorithm 6.3, SPEC §3.8) -------------
 # A pose's image features are the union over its images. Features of poses at most eps hops
@@ -107,16 +110,20 @@ classes:
     angle_deg: 30.0           # ... and their keypoint orientations within this angle (deg)
 
 # --- Stage "poses": where every image was taken, from the images alone (thesis §6.1, SPEC §3.1-3.6) --
-# Pairs of images of different poses sharing >= min_correspondences classes get a robust
-# essential matrix; quaternion rotation fit, then translation fit over pose positions, then a
-# similarity onto the nominal x, y of poses.csv. Cross-checked with COLMAP's incremental and global
+# Pairs of images of different poses with >= min_correspondences correspondences (shared classes,
+# and descriptor matches between nominally overlapping images) get a robust essential matrix
+# (plus homography hypotheses on planar scenes); quaternion rotation fit, then translation fit
+# over pose positions, then a similarity onto the nominal x, y of poses.csv. Cross-checked with COLMAP's incremental and global
 # mappers on the same keypoints and matches (data/<dataset>/colmap/, openable in COLMAP's GUI).
 poses:
   seed: 0                     # seeds the eigensolver start vector and COLMAP's RANSAC and mappers
   pairs:
-    min_correspondences: 20   # m: fewest shared feature classes for a pair of images (>= 5)
-    max_partners: 15          # per image keep the partners sharing most classes (0 = every pair)
-    method: accurate          # robust estimator: accurate (OpenCV USAC_ACCURATE) or magsac (USAC_MAGSAC: slower, slightly more accurate)
+    min_correspondences: 20   # m: fewest correspondences (shared classes, plus descriptor matches) for a pair of images (>= 5)
+    max_partners: 10          # per image keep the partners with most correspondences (0 = every pair)
+    match_radius_m: 0.55      # also match descriptors of images whose nominal centres are at most this far apart (m; 0 = classes only)
+    match_max_yaw_deg: 30.0   # ... and whose nominal headings differ by at most this (deg)
+    match_ratio: 0.8          # descriptor match: mutual nearest neighbours, each nearer than this times the second nearest
+    method: accurate          # robust estimator of essential matrix and homography: accurate (OpenCV USAC_ACCURATE) or magsac (USAC_MAGSAC: slower, slightly more accurate)
     threshold_px: 1.0         # RANSAC inlier threshold (px)
     confidence: 0.999         # RANSAC confidence (probability)
     max_iterations: 10000     # RANSAC iteration cap
@@ -150,7 +157,7 @@ filter:
 # One job per setting algorithm x k x eps, written to regions/<algorithm>_k<k>_e<eps>.parquet and
 # landmarks/<same>.parquet (thesis real-data experiments: B.2, k 4..10, eps 0..2, delta 3).
 regions:
-  algorithms: [B.2]           # decomposition algorithms (A.1, A.2, A.3, B.1, B.2, C)
+  algorithms: [B.2, SC+LS]    # decomposition algorithms (A.1, A.2, A.3, B.1, B.2, C; SC+LS: ours)
   k: [4, 6, 8, 10]            # features every region must share (landmark size)
   eps: [0, 1, 2]              # overlap radius: every pose's eps-ball lies inside one region (hops)
   delta: 3                    # hole rule: add a region only if it covers more than delta new poses

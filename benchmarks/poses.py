@@ -4,13 +4,16 @@ Reads a dataset that has been through the classes stage (data/<dataset>/classes.
 features.parquet, poses.csv, camera.yaml, and gt/cameras.parquet for errors) and runs, in this
 process and without anything else of ours in parallel:
 
-1. ours: pairwise motion (robust E + homography hypotheses) and the rotation + translation fit;
+1. ours: correspondences (class correspondences and descriptor matching of nominally
+   overlapping images), pairwise motion (robust E + homography hypotheses) and the rotation +
+   translation fit;
 2. COLMAP: two-view verification of the same raw matches while writing its database, then
    incremental mapping, then global mapping (each from its own copy of the database).
 
-The target compares end-to-end times from identical raw matches: ours = pairs + fit, COLMAP =
-verification + mapping; the parts are printed too. COLMAP's files go to a temporary folder.
-Parameters are those of config.yaml's ``poses`` section.
+The target compares end-to-end times from identical raw matches: ours = pairs (including our
+descriptor matching, which COLMAP is spared) + fit, COLMAP = verification + mapping; the parts
+are printed too, and the load average before and after (the machine is shared). COLMAP's files go
+to a temporary folder. Parameters are those of config.yaml's ``poses`` section.
 
     .venv/bin/python benchmarks/poses.py --dataset room
     .venv/bin/python benchmarks/poses.py --dataset room-tiny --threads 1
@@ -20,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import tempfile
@@ -32,10 +36,11 @@ import yaml
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.colmap_check import map_database, metric_poses, write_database
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
-from landmarkdb.motion import HOMOGRAPHY, class_correspondences, estimate_pairs
+from landmarkdb.image_matching import pair_correspondences
+from landmarkdb.motion import HOMOGRAPHY, estimate_pairs
 from landmarkdb.pose_fit import fit_poses
 from landmarkdb.pose_metrics import compare
-from landmarkdb.poses_tables import class_rows, keypoint_xy, read_truth
+from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,15 +50,18 @@ def main() -> None:
     ap.add_argument("--dataset", default="room")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
-    cfg = yaml.safe_load((ROOT / "config.yaml").read_text())["poses"]
+    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+    cfg = config["poses"]
     data = ROOT / "data" / args.dataset
-    poses = read_poses(data / "poses.csv")
+    poses = read_poses(data / "poses.csv", config["pose_graph"]["snap_spacing"])
     camera = read_camera(data / "camera.yaml")
     names = poses.column("image").to_pylist()
     up = unique_poses(poses)
     pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
-    xy = keypoint_xy(read_parquet(data / "features.parquet", ["image", "keypoint", "x", "y"]),
-                     names, "features.parquet")
+    features = read_parquet(data / "features.parquet",
+                            ["image", "keypoint", "x", "y", "descriptor"])
+    xy = keypoint_xy(features, names, "features.parquet")
+    descriptors = keypoint_descriptors(features, names, "features.parquet")
     classes = read_parquet(data / "classes.parquet", ["image", "keypoint", "class"])
     img, kp, cls = class_rows(classes, names, "classes.parquet")
     truth = None
@@ -62,9 +70,15 @@ def main() -> None:
     p = cfg["pairs"]
     rows, times = {}, {}
 
+    load_before = os.getloadavg()
     start = time.perf_counter()
-    corr = class_correspondences(img, kp, cls, pose_index, p["min_correspondences"],
-                                 p["max_partners"])
+    corr = pair_correspondences(
+        img, kp, cls, descriptors, pose_index,
+        np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y"))],
+        np.asarray(poses.column("yaw_deg")), min_correspondences=p["min_correspondences"],
+        max_partners=p["max_partners"], radius_m=p["match_radius_m"],
+        max_yaw_deg=p["match_max_yaw_deg"], ratio=p["match_ratio"], threads=args.threads)
+    times["ours_matching"] = time.perf_counter() - start
     est = estimate_pairs(corr, xy, camera.K, method=p["method"], threshold_px=p["threshold_px"],
                          confidence=p["confidence"], max_iters=p["max_iterations"],
                          sigma0_px=p["sigma0_px"], homography_ratio=p["homography_ratio"],
@@ -105,8 +119,10 @@ def main() -> None:
     total = {"ours": times["ours_pairs"] + times["ours_fit"],
              "colmap_incremental": times["colmap_verify"] + times["colmap_incremental_map"],
              "colmap_global": times["colmap_verify"] + times["colmap_global_map"]}
-    print(f"{args.dataset}: {len(names)} images, {len(corr)} candidate pairs, "
-          f"{len(est.pair)} motion hypotheses, threads={args.threads}")
+    print(f"{args.dataset}: {len(names)} images, {len(corr)} candidate pairs "
+          f"({np.median(np.diff(corr.ptr)):.0f} matches median), {len(est.pair)} motion "
+          f"hypotheses, threads={args.threads}; load average before "
+          f"{load_before[0]:.1f}, after {os.getloadavg()[0]:.1f}")
     print(f"{'method':<20}{'registered':>11}{'rot med °':>11}{'rot max °':>11}{'pos med m':>11}"
           f"{'seconds':>10}")
     report = {"dataset": args.dataset, "images": len(names), "pairs": len(corr),

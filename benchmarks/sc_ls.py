@@ -1,13 +1,14 @@
-"""SC+LS against B.2 on whole simulated worlds, including a comparison at equal coverage.
+"""SC+LS against B.2 on whole simulated worlds, at the hole threshold --delta and at 0.
 
-At delta > 0 the hole rule trades regions for coverage, and the algorithms stop at different
-coverages, so region counts alone flatter whoever leaves more holes. Besides regions, coverage and
-seconds at ``--delta`` and at 0, this prints the regions SC+LS needs to reach B.2's coverage:
-SC+LS's complete cover (delta 0) taken region by region in greedy order of most newly eps-covered
-k-coverable poses, counted until B.2's coverage at ``--delta`` is reached (and the same for B.2's
-own complete cover, as a reference).
+Per setting and delta: mean regions, mean coverage of the k-coverable poses, median CPU seconds of
+one ``decompose`` call (``time.process_time``, steadier than wall time on a shared machine), and the
+ratios SC+LS / B.2 of mean regions and of median seconds. At delta > 0 the hole rule trades regions
+for coverage, so the last column compares at equal coverage: the regions B.2 needs to reach
+SC+LS's coverage, taking B.2's regions in greedy order of most newly eps-covered k-coverable poses
+(mean over worlds; on a world where B.2 covers less than SC+LS, all of B.2's regions count, which
+flatters B.2).
 
-    .venv/bin/python benchmarks/sc_ls.py --worlds 10 [--delta 9]
+    .venv/bin/python benchmarks/sc_ls.py --worlds 50 [--delta 9]
 """
 
 from __future__ import annotations
@@ -24,10 +25,12 @@ from landmarkdb.sim_runs import algorithm_rng, warm_up
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
 
 ROOT = Path(__file__).resolve().parents[1]
+ALGORITHMS = ("B.2", "SC+LS")
 
 
 def regions_to_reach(world, dec, k: int, eps: int, target: float) -> int:
-    """Regions of ``dec`` needed, in greedy max-coverage order, to eps-cover ``target`` of V_k."""
+    """Regions of ``dec`` needed, in greedy max-coverage order, to eps-cover ``target`` of V_k
+    (all of them if they cover less)."""
     need = k_coverable(world, k, eps)
     inner = [set(r[need[r]].tolist()) for r in shrink_regions(world, dec.regions, eps)]
     goal, covered, used = target * need.sum(), set(), 0
@@ -45,33 +48,32 @@ def main() -> None:
     args = ap.parse_args()
     sim = yaml.safe_load((ROOT / "config.yaml").read_text())["simulate"]
     k, eps = sim["k"], sim["eps"]
-    warm_up(["B.2", "SC+LS"], k, eps)
-    print(f"| setting | B.2 regions@{args.delta} | SC+LS regions@{args.delta} | B.2 cov | SC+LS cov | "
-          "SC+LS regions at B.2's cov | B.2 (own delta-0 cover) at B.2's cov | B.2 regions@0 | "
-          "SC+LS regions@0 | B.2 s | SC+LS s |")
+    warm_up(list(ALGORITHMS), k, eps)
+    print(f"{args.worlds} worlds per setting, k = {k}, eps = {eps}")
+    print("| setting | delta | B.2 regions | SC+LS regions | ratio | B.2 coverage | SC+LS coverage "
+          "| B.2 s | SC+LS s | time ratio | B.2 regions at SC+LS's coverage |")
     print("|---" * 11 + "|")
     for name, p in settings_from_config(sim).items():
-        rows = []
+        rows: dict[int, list] = {args.delta: [], 0: []}
         for w in range(args.worlds):
             world, _ = generate_world(p, world_rng(sim["seed"], p.setting, w))
-            out = {}
-            for i, a in enumerate(("B.2", "SC+LS")):
-                for d in (args.delta, 0):
-                    start = time.perf_counter()
+            for d in rows:
+                row = []
+                decs = []
+                for i, a in enumerate(ALGORITHMS):
+                    start = time.process_time()
                     dec = decompose(world, a, k, eps, d, rng=algorithm_rng(sim["seed"], p.setting, w, i))
-                    out[a, d] = (dec, time.perf_counter() - start)
-            cov_b2 = coverage(world, out["B.2", args.delta][0], k, eps)
-            rows.append([len(out["B.2", args.delta][0]), len(out["SC+LS", args.delta][0]), cov_b2,
-                         coverage(world, out["SC+LS", args.delta][0], k, eps),
-                         regions_to_reach(world, out["SC+LS", 0][0], k, eps, cov_b2),
-                         regions_to_reach(world, out["B.2", 0][0], k, eps, cov_b2),
-                         len(out["B.2", 0][0]), len(out["SC+LS", 0][0]),
-                         out["B.2", args.delta][1], out["SC+LS", args.delta][1]])
-        r = np.array(rows, dtype=float)
-        mean = r.mean(axis=0)
-        print(f"| {name} | {mean[0]:.1f} | {mean[1]:.1f} | {mean[2]:.3f} | {mean[3]:.3f} | {mean[4]:.1f} | "
-              f"{mean[5]:.1f} | {mean[6]:.1f} | {mean[7]:.1f} | {np.median(r[:, 8]):.3f} | "
-              f"{np.median(r[:, 9]):.3f} |", flush=True)
+                    seconds = time.process_time() - start
+                    decs.append(dec)
+                    row += [len(dec), coverage(world, dec, k, eps), seconds]
+                rows[d].append(row + [regions_to_reach(world, decs[0], k, eps, row[4]) if d else 0])
+        for d, r in rows.items():
+            r = np.array(r, dtype=float)
+            mean, median = r.mean(axis=0), np.median(r, axis=0)
+            reach = f"{mean[6]:.1f}" if d else "-"
+            print(f"| {name} | {d} | {mean[0]:.1f} | {mean[3]:.1f} | {mean[3] / mean[0]:.3f} "
+                  f"| {mean[1]:.3f} | {mean[4]:.3f} | {median[2]:.3f} | {median[5]:.3f} "
+                  f"| {median[5] / median[2]:.2f} | {reach} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -22,12 +22,19 @@ def tiny_preset(config) -> dict:
 
 
 def copy_workflow(dest: Path) -> Path:
-    """A copy of the workflow (Snakefile, workflow/, config.yaml) to run Snakemake in isolation."""
+    """A copy of the workflow (Snakefile, workflow/, config.yaml) to run Snakemake in isolation.
+
+    The copy's config.yaml decomposes only the first two k and eps of the regions grid: every
+    region or landmark job costs seconds of interpreter start-up, and 2 x 2 settings per
+    algorithm exercise the same code as the full grid.
+    """
     import shutil
 
     dest.mkdir(parents=True, exist_ok=True)
     shutil.copy2(ROOT / "Snakefile", dest / "Snakefile")
-    shutil.copy2(ROOT / "config.yaml", dest / "config.yaml")
+    cfg = yaml.safe_load((ROOT / "config.yaml").read_text())
+    cfg["regions"]["k"], cfg["regions"]["eps"] = cfg["regions"]["k"][:2], cfg["regions"]["eps"][:2]
+    (dest / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     shutil.copytree(ROOT / "workflow", dest / "workflow",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))
     return dest
@@ -40,6 +47,26 @@ def snakemake(cwd: Path, *args: str, timeout: int = 900):
 
     exe = Path(sys.executable).with_name("snakemake")
     return subprocess.run([str(exe), *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def user_dataset(source: Path, dest: Path) -> Path:
+    """A user's dataset (images/, poses.csv, camera.yaml; no ground truth) copied from ``source``."""
+    import shutil
+
+    dest.mkdir(parents=True)
+    shutil.copytree(source / "images", dest / "images")
+    for name in ("poses.csv", "camera.yaml"):
+        shutil.copy2(source / name, dest / name)
+    return dest
+
+
+@pytest.fixture(scope="session")
+def tiny_dataset(tmp_path_factory) -> Path:
+    """The room-tiny preset rendered once (render stage only); returns its data folder."""
+    root = copy_workflow(tmp_path_factory.mktemp("tiny-render") / "repo")
+    run = snakemake(root, "--cores", "2", "render", "--config", "dataset=room-tiny")
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    return root / "data" / "room-tiny"
 
 
 @pytest.fixture(scope="session")

@@ -8,8 +8,8 @@ import pytest
 
 from landmarkdb.camera import Camera
 from landmarkdb.capture import plan
-from landmarkdb.dataset import (camera_to_yaml, check_images, poses_to_csv, read_camera, read_gray,
-                                read_poses)
+from landmarkdb.dataset import (camera_to_yaml, check_images, has_grid_indices, poses_to_csv,
+                                read_camera, read_gray, read_poses)
 from landmarkdb.errors import InputError
 
 HEADER = "image,pose,grid_i,grid_j,x,y,yaw_deg\n"
@@ -121,3 +121,46 @@ def test_pose_rows_maps_ids_and_names_unknown_ones():
     for bad in ([4], [10]):
         with pytest.raises(InputError, match="vis.parquet: column 'pose' holds ids"):
             pose_rows(ids, np.array(bad), "vis.parquet")
+
+
+NO_GRID = "image,pose,x,y,yaw_deg\n"
+
+
+def test_poses_without_grid_indices_are_snapped(tmp_path, tiny_preset):
+    poses, _ = plan(tiny_preset)
+    spacing = tiny_preset["grid"]["spacing"]
+    rows = zip(*(poses.column(c).to_pylist() for c in ("image", "pose", "x", "y", "yaw_deg")))
+    text = NO_GRID + "".join(f"{n},{p},{x + 0.3 * spacing},{y - 0.2 * spacing},{h}\n"
+                             for n, p, x, y, h in rows)
+    back = read_poses(write(tmp_path, text), snap_spacing=spacing)
+    assert back.column("grid_i").equals(poses.column("grid_i"))  # the preset's grid starts at 0, 0
+    assert back.column("grid_j").equals(poses.column("grid_j"))
+    with_grid = read_poses(write(tmp_path, poses_to_csv(poses), "grid.csv"), snap_spacing=100.0)
+    assert with_grid.equals(poses)  # given grid indices win over the spacing
+
+
+def test_empty_grid_columns_count_as_absent(tmp_path):
+    p = write(tmp_path, HEADER + "a.png,0,,,2.0,1.0,0\nb.png,1,,,2.5,1.0,0\nc.png,1,,,2.5,1.0,90\n")
+    assert not has_grid_indices(p)
+    back = read_poses(p, snap_spacing=0.5)
+    assert back.column("grid_i").to_pylist() == [0, 1, 1]
+    assert back.column("grid_j").to_pylist() == [0, 0, 0]
+    assert has_grid_indices(write(tmp_path, HEADER + "a.png,0,0,0,2.0,1.0,0\n", "g.csv"))
+
+
+@pytest.mark.parametrize("body,spacing,needle", [
+    ("a.png,0,1.0,2.0,0\nb.png,1,1.1,2.0,0\n", 0.25,
+     "poses 0 at (1, 2) and 1 at (1.1, 2) snap to one grid cell (0, 0) at "
+     "pose_graph.snap_spacing 0.25 m"),
+    ("a.png,0,1.0,2.0,0\n", None, "no grid indices (columns grid_i, grid_j): set pose_graph.snap_spacing"),
+    ("a.png,0,1.0,2.0,0\nb.png,0,1.5,2.0,90\n", 0.25, "pose 0 has other grid indices or position"),
+])
+def test_bad_poses_without_grid_indices(tmp_path, body, spacing, needle):
+    with pytest.raises(InputError, match="poses.csv") as info:
+        read_poses(write(tmp_path, NO_GRID + body), snap_spacing=spacing)
+    assert needle in str(info.value)
+
+
+def test_partly_empty_grid_column_is_an_error(tmp_path):
+    with pytest.raises(InputError, match="line 3: column 'grid_i' must be an integer, got ''"):
+        read_poses(write(tmp_path, HEADER + "a.png,0,0,0,0,0,0\nb.png,1,,0,1,0,0\n"), snap_spacing=1.0)

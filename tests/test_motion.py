@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
-from landmarkdb.motion import (ESSENTIAL, HOMOGRAPHY, class_correspondences, estimate_motion,
-                               estimate_pairs, pair_weight)
+from landmarkdb.motion import (ESSENTIAL, HOMOGRAPHY, Correspondences, _cheiral_decomposition,
+                               class_correspondences, estimate_motion, estimate_pairs,
+                               pair_weight, select_pairs)
 
 ESTIMATOR = dict(method="accurate", threshold_px=1.0, confidence=0.999, max_iters=10000,
                  homography_ratio=0.8)
@@ -112,3 +114,40 @@ def test_weight_grows_with_inliers_and_falls_with_residuals():
     assert w[1] == pytest.approx(2 * w[0]) and w[2] == pytest.approx(w[0] / 2)
     assert w[3] < w[0]
     assert np.isclose(w[0], 100 / (0.25 + 0.0625))
+
+
+def test_select_pairs_by_count_and_best_partners():
+    # pairs (0,1) 9 matches, (0,2) 6, (0,3) 4, (2,3) 7
+    counts = {(0, 1): 9, (0, 2): 6, (0, 3): 4, (2, 3): 7}
+    ptr = np.r_[0, np.cumsum(list(counts.values()))]
+    kps = np.arange(ptr[-1], dtype=np.int32)
+    corr = Correspondences(np.array([k[0] for k in counts]), np.array([k[1] for k in counts]),
+                           ptr, kps, kps + 100)
+    enough = select_pairs(corr, 4, min_matches=5, max_partners=0)
+    assert list(zip(enough.a.tolist(), enough.b.tolist())) == [(0, 1), (0, 2), (2, 3)]
+    ka, kb = enough.matches(2)  # (2, 3) keeps its own matches
+    assert ka.tolist() == list(range(19, 26)) and (kb == ka + 100).all()
+    # best partner of 0 is 1, of 1 is 0, of 2 is 3, of 3 is 2: (0, 2) is nobody's best
+    best = select_pairs(corr, 4, min_matches=5, max_partners=1)
+    assert list(zip(best.a.tolist(), best.b.tolist())) == [(0, 1), (2, 3)]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_cheirality_decomposition_agrees_with_recover_pose(seed):
+    rng = np.random.default_rng(seed)
+    K = np.array([[500.0, 0, 319.5], [0, 500.0, 239.5], [0, 0, 1]])
+    X = np.c_[rng.uniform(-2, 2, 150), rng.uniform(-1.5, 1.5, 150), rng.uniform(3, 8, 150)]
+    R = Rotation.from_rotvec(rng.normal(0, 0.1, 3)).as_matrix()
+    t = rng.normal(0, 1, 3)
+    t *= 0.3 / np.linalg.norm(t)
+    proj = lambda P: (P[:, :2] / P[:, 2:]) * 500.0 + [319.5, 239.5]  # noqa: E731
+    x_a = proj(X) + rng.normal(0, 0.3, (150, 2))
+    x_b = proj(X @ R.T + t) + rng.normal(0, 0.3, (150, 2))
+    E, mask = cv2.findEssentialMat(x_a, x_b, K, method=cv2.USAC_ACCURATE, threshold=1.0)
+    _, R_cv, t_cv, _ = cv2.recoverPose(E[:3], x_a, x_b, K, mask=mask.copy())
+    Ki = np.linalg.inv(K)
+    norm = lambda x: x @ Ki[:2, :2].T + Ki[:2, 2]  # noqa: E731
+    R_ours, t_ours, front = _cheiral_decomposition(E[:3], norm(x_a), norm(x_b), mask.ravel() > 0)
+    assert np.allclose(R_ours, R_cv) and np.allclose(t_ours, t_cv.ravel())
+    assert front.sum() >= 0.9 * (mask > 0).sum()
+    assert quat.angle_deg(quat.from_matrix(R_ours), quat.from_matrix(R)) < 1.0

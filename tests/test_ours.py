@@ -1,5 +1,5 @@
 """SC+LS (decomposition/ours.py): validity on generated worlds, the thesis's examples, the hole
-rule, the pool search move, and reproducibility."""
+rule, the local-search moves, and reproducibility."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from numba.typed import List
 
 from landmarkdb.decomposition import check_decomposition, coverage, decompose
 from landmarkdb.decomposition.exact import solve_exact
-from landmarkdb.decomposition.ours import _pool_search
+from landmarkdb.decomposition.ours import _local_search
 
 NAME = "SC+LS"
 
@@ -52,15 +52,37 @@ def test_hole_rule_drops_a_region_covering_at_most_delta_poses_alone():
     assert len(decompose(world, NAME, k=1, delta=1)) == 2
 
 
-def test_pool_search_adds_one_region_to_drop_two():
-    pool = List([np.array(r, dtype=np.int32) for r in ([0, 1], [2, 3], [0, 1, 2, 3], [3, 4])])
-    in_sol = np.array([True, True, False, True])
-    assert _pool_search(pool, in_sol, 5, 10) == 1
-    assert in_sol.tolist() == [False, False, True, True]
+def _pool(*regions):
+    return List([np.array(r, dtype=np.int32) for r in regions])
+
+
+def _search(pool, in_sol, n, delta, hole_of=None):
+    hole_of = np.full(n, -1, dtype=np.int64) if hole_of is None else hole_of
+    in_sol = np.array(in_sol)
+    return _local_search(pool, in_sol, n, delta, 10, hole_of), in_sol.tolist(), hole_of.tolist()
+
+
+def test_exchange_adds_one_region_to_drop_two_without_losing_a_pose():
+    saved, in_sol, _ = _search(_pool([0, 1], [2, 3], [0, 1, 2, 3], [3, 4]),
+                               [True, True, False, True], 5, 0)
+    assert saved == 1 and in_sol == [False, False, True, True]
     # a region that would make only one other redundant is not taken
-    in_sol = np.array([True, False, False, True])
-    pool2 = List([np.array(r, dtype=np.int32) for r in ([0, 1], [2], [0, 1, 2], [3, 4])])
-    assert _pool_search(pool2, in_sol, 5, 10) == 0 and in_sol.tolist() == [True, False, False, True]
+    saved, in_sol, _ = _search(_pool([0, 1], [2, 3], [0, 1, 2]), [True, True, False], 4, 0)
+    assert saved == 0 and in_sol == [True, True, False]
+
+
+def test_exchange_may_lose_up_to_delta_poses_per_dropped_region():
+    pool = _pool([0, 1, 2, 3], [4, 5, 6, 7], [1, 2, 3, 4, 5, 6])
+    saved, in_sol, hole_of = _search(pool, [True, True, False], 8, 1)
+    assert saved == 1 and in_sol == [False, False, True]
+    assert hole_of == [0, -1, -1, -1, -1, -1, -1, 1]  # each lost pose certified by its region
+    assert _search(pool, [True, True, False], 8, 0)[:2] == (0, [True, True, False])
+
+
+def test_swap_that_only_raises_coverage():
+    holes = np.array([-1, -1, -1, 1, 1])  # poses 3, 4: a hole group of region 1
+    saved, in_sol, hole_of = _search(_pool([0, 1, 2], [1, 2, 3, 4]), [True, False], 5, 1, holes)
+    assert saved == 0 and in_sol == [False, True] and hole_of[0] == 0
 
 
 def test_same_seed_same_decomposition():

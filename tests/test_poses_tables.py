@@ -9,8 +9,8 @@ from synthetic_views import make_views
 
 from landmarkdb.errors import InputError
 from landmarkdb.motion import class_correspondences, estimate_pairs
-from landmarkdb.poses_tables import (QUAT_CFW, image_index, keypoint_xy, pairs_table,
-                                     poses_table, read_method, read_pairs)
+from landmarkdb.poses_tables import (QUAT_CFW, image_index, keypoint_descriptors, keypoint_xy,
+                                     pairs_table, poses_table, read_method, read_pairs)
 
 
 def test_pairs_table_round_trip():
@@ -53,3 +53,17 @@ def test_keypoint_positions_by_index():
                          "x": [5.0, 3.0, 1.0], "y": [6.0, 4.0, 2.0]})
     xy = keypoint_xy(features, ["a", "b"], "features.parquet")
     assert xy[0].tolist() == [[1.0, 2.0], [3.0, 4.0]] and xy[1].tolist() == [[5.0, 6.0]]
+
+
+def test_keypoint_descriptors_by_index_and_numbering_checked():
+    flat = pa.array(np.arange(3 * 128, dtype=np.uint8) % 251, pa.uint8())
+    descriptor = pa.FixedSizeListArray.from_arrays(flat, 128)
+    features = pa.table({"image": ["b", "a", "a"], "keypoint": [0, 1, 0],
+                         "descriptor": descriptor})
+    desc = keypoint_descriptors(features, ["a", "b"], "features.parquet")
+    rows = np.asarray(flat).reshape(3, 128).astype(np.float32)
+    assert desc[0].dtype == np.float32 and desc[0].shape == (2, 128)
+    assert np.array_equal(desc[0], rows[[2, 1]]) and np.array_equal(desc[1], rows[[0]])
+    gap = features.set_column(1, "keypoint", pa.array([0, 2, 0]))
+    with pytest.raises(InputError, match="not numbered 0..N-1"):
+        keypoint_descriptors(gap, ["a", "b"], "features.parquet")

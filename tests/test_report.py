@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pytest
+import yaml
 
 from conftest import snakemake
 from landmarkdb.errors import InputError
@@ -178,10 +179,11 @@ def test_setting_names_and_region_tables():
 def test_stage_times_group_jobs_in_pipeline_order():
     groups = stage_times({"regions/B.2_k4_e0.tsv": 2.0, "features/chunk_1.tsv": 3.0, "render.tsv": 1.0,
                           "features/chunk_0.tsv": 5.0, "regions/B.2_k4_e1.tsv": 4.0,
-                          "classes/gather.tsv": 0.5})
+                          "classes/gather.tsv": 0.5, "landmarks/B.2_k4_e0.tsv": 0.25})
     assert [(g.stage, g.job, g.jobs, g.total_s, g.max_s) for g in groups] == [
         ("render", "render", 1, 1.0, 1.0), ("features", "chunk", 2, 8.0, 5.0),
-        ("classes", "gather", 1, 0.5, 0.5), ("regions", "decompose", 2, 6.0, 4.0)]
+        ("classes", "gather", 1, 0.5, 0.5), ("regions", "decompose", 2, 6.0, 4.0),
+        ("landmarks", "database", 1, 0.25, 0.25)]
     sim = stage_times({"decompose/rect-type1/1.tsv": 2.0, "worlds/rect-type1/0.tsv": 1.0,
                        "decompose/rect-type1/0.tsv": 3.0})  # the simulator's chunk folders
     assert [(g.stage, g.job, g.jobs, g.total_s) for g in sim] == [
@@ -220,10 +222,11 @@ def test_decomposition_map_draws_overlapping_regions_apart():
     assert len(single.axes) == 1  # no small multiples for a single region
 
 
-def test_tiny_run_writes_the_report(tiny_run, config, tmp_path):
+def test_tiny_run_writes_the_report(tiny_run, tmp_path):
     """room-tiny with the default config: filtering removes every class, so the page must say that
     no region can be formed, and every figure file of the rule must exist; Snakemake's own report
     of the run builds with the captions."""
+    config = yaml.safe_load((tiny_run / "config.yaml").read_text())  # the test copy's regions grid
     out = tiny_run / "reports" / "room-tiny"
     page = (out / "index.html").read_text()
     assert "No region can be formed in any setting" in page

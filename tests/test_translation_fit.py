@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -127,3 +128,33 @@ def test_random_grids_are_recovered_up_to_similarity(nx, ny, seed):
     fit = fit_positions(len(pos), u, v, T, rng.uniform(0.1, 10, len(u)), **FIT, rng=rng)
     if incrementally_solvable(len(pos), u, v, T, parallel_deg=5.0).all():
         assert aligned_error(fit.positions, pos).max() < 1e-6
+
+
+def test_solution_does_not_depend_on_the_gauge_node():
+    # SPEC's ‖x‖ = 1 over positions and distances depends on which node is fixed at 0; the
+    # scale ‖a‖ = 1 does not: moving the gauge only translates the noisy solution
+    rng = np.random.default_rng(7)
+    pos = grid_nodes(6, 4, rng)
+    u, v = near_pairs(pos)
+    T = perturb(directions(pos, u, v), 2.0, rng)
+    w = rng.uniform(0.5, 2.0, len(u))
+    corner, _, _ = solve_system(len(pos), u, v, T, w, 0, rng)
+    centre, _, _ = solve_system(len(pos), u, v, T, w, 9, rng)
+    scale = np.linalg.norm(corner - corner.mean(0)) / np.linalg.norm(centre - centre.mean(0))
+    assert scale == pytest.approx(1.0, rel=1e-6)
+    assert np.allclose(corner - corner[9], centre - centre[9], atol=1e-8)
+
+
+def test_dense_and_sparse_eigensolvers_agree(monkeypatch):
+    import landmarkdb.translation_fit as tf
+
+    rng = np.random.default_rng(8)
+    pos = grid_nodes(4, 3, rng)
+    u, v = near_pairs(pos)
+    T = perturb(directions(pos, u, v), 1.0, rng)
+    assert len(u) <= tf._DENSE_MAGNITUDES
+    dense = solve_system(len(pos), u, v, T, np.ones(len(u)), 0, rng)
+    monkeypatch.setattr(tf, "_DENSE_MAGNITUDES", 0)
+    sparse = solve_system(len(pos), u, v, T, np.ones(len(u)), 0, rng)
+    assert np.allclose(dense[0], sparse[0], atol=1e-9) and np.allclose(dense[1], sparse[1])
+    assert dense[2] == pytest.approx(sparse[2], rel=1e-6)

@@ -62,10 +62,12 @@ def test_changed_sift_parameter_reruns_features_only(tiny_run, tmp_path):
     assert "render_dataset" not in out
 
 
-def test_metrics_and_regions_of_tiny_run(tiny_run, config):
+def test_metrics_and_regions_of_tiny_run(tiny_run):
     """room-tiny has 12 poses, fewer than filter.min_poses: no class survives filtering, so no
     region can be formed — the run must still finish and say so."""
     import json
+
+    config = yaml.safe_load((tiny_run / "config.yaml").read_text())  # the test copy's regions grid
 
     metrics = json.loads((tiny_run / "reports" / "room-tiny" / "metrics.json").read_text())
     assert metrics["filtering"]["classes_after"] == 0

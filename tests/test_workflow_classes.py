@@ -47,8 +47,13 @@ def test_classes_and_visibility(tiny_run, config):
     counts = json.loads((data / "metrics" / "classes.json").read_text())["classes"]
     assert counts["classes_retained"] == cls.max() + 1
     assert counts["image_features"] == classes.num_rows
-    excluded_components = np.unique(classes.column("component").to_numpy()[~kept])
+    # members the geometry check removed leave their class retained; the rest exclude components
+    removed = np.array([r == "inconsistent_geometry" for r in reason.to_pylist()])
+    component = classes.column("component").to_numpy()
+    excluded_components = np.unique(component[~kept & ~removed])
     assert sum(counts["classes_excluded"].values()) == len(excluded_components)
+    assert not np.isin(component[removed], excluded_components).any()
+    assert counts["image_features_excluded"]["inconsistent_geometry"] == removed.sum()
     assert sum(counts["poses_per_class_histogram"].values()) == counts["classes_retained"]
 
 

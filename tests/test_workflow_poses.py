@@ -37,10 +37,9 @@ def test_pairs_and_poses_tables(tiny_run):
     truth = pq.read_table(data / "gt" / "cameras.parquet").to_pandas()
     t = poses[poses.method == "truth"]
     assert np.allclose(t[CENTRE].to_numpy(), truth[CENTRE].to_numpy())
-    # room-tiny (48 images of 320 x 240 px, ~29 inliers per pair) is too coarse for a unique
-    # translation fit: the best motion hypothesis of a pair is ~7° off in direction (median), so
-    # at the 5° rejection threshold ours registers few or no images there (0 to 32 measured as
-    # the classes stage changed); the accuracy targets are for room. Whatever is registered
+    # room-tiny (48 images of 320 x 240 px) is coarse: with descriptor matches (~43 inliers per
+    # pair) ours registered all 48 images at ~2.4° median rotation error, with class
+    # correspondences alone 0 to 32; the accuracy targets are for room. Whatever is registered
     # shares one centre per pose.
     ours = poses[(poses.method == "ours") & poses.registered]
     pose_of = dict(zip(names, read_poses(data / "poses.csv").column("pose").to_pylist()))

@@ -105,19 +105,45 @@ def write_parquet(
         pq.write_table(table, tmp, compression="zstd")
 
 
-def read_parquet(path: str | os.PathLike, columns: list[str] | None = None) -> pa.Table:
-    """Read a Parquet artifact; a missing file or column is an InputError naming it."""
+def read_parquet(path: str | os.PathLike, columns: list[str] | None = None,
+                 schema: pa.Schema | None = None) -> pa.Table:
+    """Read a Parquet artifact; a missing file or column is an InputError naming it.
+
+    With ``schema`` (e.g. the writer's), every column read that it names is cast to its type, so
+    a table made elsewhere (int64 ids, a variable-size descriptor list) is accepted where the
+    values fit, and an InputError names the column whose values do not.
+    """
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
     try:
-        schema = pq.read_schema(p)
+        names = pq.read_schema(p).names
     except (pa.ArrowInvalid, OSError) as exc:
         raise InputError(p, f"not a readable Parquet file ({exc})") from None
-    missing = [c for c in columns or [] if c not in schema.names]
+    missing = [c for c in columns or [] if c not in names]
     if missing:
         raise InputError(p, f"missing column(s) {', '.join(missing)}")
-    return pq.read_table(p, columns=columns)
+    try:
+        table = pq.read_table(p, columns=columns)
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise InputError(p, f"not a readable Parquet file ({exc})") from None
+    return table if schema is None else _cast(table, schema, p)
+
+
+def _cast(table: pa.Table, schema: pa.Schema, source: Path) -> pa.Table:
+    """``table`` with the columns that ``schema`` names cast (safely) to the schema's types."""
+    for i, name in enumerate(table.column_names):
+        if name not in schema.names:
+            continue
+        col, want = table.column(i), schema.field(name).type
+        if col.type == want:
+            continue
+        try:
+            table = table.set_column(i, name, col.cast(want))
+        except (pa.ArrowInvalid, pa.ArrowNotImplementedError, pa.ArrowTypeError) as exc:
+            raise InputError(source, f"column '{name}' has type {col.type}, which cannot be read "
+                                     f"as {want} ({exc})") from None
+    return table
 
 
 def read_provenance(path: str | os.PathLike) -> dict:

@@ -19,8 +19,10 @@ import yaml
 
 from .camera import Camera
 from .errors import InputError
+from .pose_graph import grid_adjacency, snap_to_grid
 
 POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
+GRID_COLUMNS = ("grid_i", "grid_j")  # optional in poses.csv: else snapped from x, y
 _INT_COLUMNS = ("pose", "grid_i", "grid_j")
 _FLOAT_COLUMNS = ("x", "y", "yaw_deg")
 POSES_SCHEMA = pa.schema(
@@ -42,27 +44,37 @@ def poses_to_csv(table: pa.Table) -> str:
     return out.getvalue()
 
 
-def read_poses(path: str | os.PathLike) -> pa.Table:
-    """Read and validate ``poses.csv``; rows keep file order."""
+def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa.Table:
+    """Read and validate ``poses.csv``; rows keep file order.
+
+    Grid indices are optional: without columns grid_i, grid_j (or with both empty in every row)
+    each pose's x, y is snapped to a grid of ``snap_spacing`` metres whose origin is the minimum
+    x, y (:func:`pose_graph.snap_to_grid`). Two poses snapping to one cell are an InputError.
+    """
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
     with open(p, newline="") as fh:
         reader = csv.DictReader(fh)
         header = reader.fieldnames or []
-        missing = [c for c in POSES_COLUMNS if c not in header]
+        missing = [c for c in POSES_COLUMNS if c not in header and c not in GRID_COLUMNS]
         if missing:
-            raise InputError(p, f"missing column(s) {', '.join(missing)} (need {', '.join(POSES_COLUMNS)})")
+            raise InputError(p, f"missing column(s) {', '.join(missing)} (need {', '.join(POSES_COLUMNS)}; "
+                                f"{' and '.join(GRID_COLUMNS)} may be left out)")
         rows = list(reader)
     if not rows:
         raise InputError(p, "no rows: the dataset is empty")
+    snapped = not _grid_given(p, header, rows)
+    if snapped and snap_spacing is None:
+        raise InputError(p, "no grid indices (columns grid_i, grid_j): set pose_graph.snap_spacing "
+                            "to snap the poses' x, y to a grid")
     data: dict[str, list] = {c: [] for c in POSES_COLUMNS}
     for n, row in enumerate(rows, start=2):  # line 1 is the header
         name = (row["image"] or "").strip()
         if not name:
             raise InputError(p, f"line {n}: column 'image' is empty")
         data["image"].append(name)
-        for c in _INT_COLUMNS:
+        for c in _INT_COLUMNS[:1] if snapped else _INT_COLUMNS:
             try:
                 data[c].append(int(row[c]))
             except (TypeError, ValueError):
@@ -75,12 +87,36 @@ def read_poses(path: str | os.PathLike) -> pa.Table:
             if not math.isfinite(v):
                 raise InputError(p, f"line {n}: column '{c}' is not finite ({row[c]!r})")
             data[c].append(v)
+    if snapped:
+        pose = np.asarray(data["pose"])
+        _, first, index = np.unique(pose, return_index=True, return_inverse=True)
+        cells = snap_to_grid(np.c_[data["x"], data["y"]][first], snap_spacing)[index]
+        data["grid_i"], data["grid_j"] = cells[:, 0].tolist(), cells[:, 1].tolist()
     table = pa.table(data, schema=POSES_SCHEMA)
-    _check_consistency(p, table)
+    _check_consistency(p, table, snap_spacing if snapped else None)
     return table
 
 
-def _check_consistency(p: Path, table: pa.Table) -> None:
+def _grid_given(p: Path, header: list[str], rows: list[dict]) -> bool:
+    """poses.csv gives grid indices: both columns, not empty in every row (else they are snapped)."""
+    given = [c for c in GRID_COLUMNS if c in header]
+    if len(given) == 1:
+        other = next(c for c in GRID_COLUMNS if c not in given)
+        raise InputError(p, f"missing column {other} beside {given[0]}: give both grid indices, or "
+                            "neither to snap x, y to a grid")
+    return bool(given) and any((row[c] or "").strip() for row in rows for c in GRID_COLUMNS)
+
+
+def has_grid_indices(path: str | os.PathLike) -> bool:
+    """``poses.csv`` gives grid indices (so pose_graph.snap_spacing does not apply to it)."""
+    p = Path(path)
+    with open(p, newline="") as fh:
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+    return _grid_given(p, reader.fieldnames or [], rows)
+
+
+def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = None) -> None:
     images = table.column("image").to_pylist()
     seen: dict[str, int] = {}
     for n, name in enumerate(images, start=2):
@@ -102,9 +138,35 @@ def _check_consistency(p: Path, table: pa.Table) -> None:
     cells = {}
     for key, idx in first.items():
         c = (int(cell[idx, 0]), int(cell[idx, 1]))
+        if c in cells and snap_spacing is not None:
+            (xa, ya), (xb, yb) = cell[first[cells[c]], 2:], cell[idx, 2:]
+            raise InputError(p, f"poses {cells[c]} at ({xa:g}, {ya:g}) and {key} at ({xb:g}, {yb:g}) "
+                                f"snap to one grid cell {c} at pose_graph.snap_spacing {snap_spacing:g} m: "
+                                f"give grid_i, grid_j or a smaller spacing")
         if c in cells:
             raise InputError(p, f"poses {cells[c]} and {key} share grid cell {c}")
         cells[c] = key
+
+
+def check_pose_graph(poses: pa.Table, connectivity: int, source: str | os.PathLike) -> None:
+    """Every pose has a grid neighbour (unless it is the only pose).
+
+    An isolated pose can never share a region with another pose, and in practice it is a typo in
+    grid_i/grid_j; a single-pose dataset is valid.
+    """
+    up = unique_poses(poses)
+    if len(up["pose"]) < 2:
+        return
+    degree = grid_adjacency(up["grid_i"], up["grid_j"], connectivity).sum(axis=1)
+    alone = np.flatnonzero(degree == 0)
+    if len(alone):
+        k = int(alone[0])
+        line = int(np.flatnonzero(np.asarray(poses.column("pose")) == up["pose"][k])[0]) + 2
+        more = f" (and {len(alone) - 1} more such poses)" if len(alone) > 1 else ""
+        raise InputError(source, f"line {line}: pose {up['pose'][k]} at grid cell "
+                                 f"({up['grid_i'][k]}, {up['grid_j'][k]}) has no neighbour in the "
+                                 f"{connectivity}-connected pose graph{more}; check its grid_i, grid_j "
+                                 "(or x, y where they are snapped to the grid)")
 
 
 def unique_poses(table: pa.Table) -> dict[str, np.ndarray]:
@@ -177,6 +239,54 @@ def check_images(poses: pa.Table, images_dir: str | os.PathLike, poses_path: str
     if extra:
         raise InputError(d / extra[0], f"is not listed in {poses_path}"
                          + (f" (and {len(extra) - 1} more files)" if len(extra) > 1 else ""))
+
+
+def probe_image(path: str | os.PathLike, camera: Camera, verify: bool = True) -> None:
+    """Check an image file without decoding it: a PNG/JPEG of the camera's size, and with
+    ``verify`` also complete.
+
+    The header gives type and size (~0.1 ms); ``verify`` reads the whole file (~1 ms per 640x480
+    PNG): a PNG's chunk checksums reveal a cut or damaged file, a JPEG without its end-of-image
+    marker is cut. Damage inside JPEG data is found by :func:`read_gray`, or not at all (libjpeg
+    decodes what it can).
+    """
+    from PIL import Image  # local: only the image checks need Pillow
+
+    p = Path(path)
+    if p.stat().st_size == 0:
+        raise InputError(p, "is empty (0 bytes)")
+    try:
+        img = Image.open(p, formats=("PNG", "JPEG"))
+    except (OSError, ValueError, Image.DecompressionBombError):
+        raise InputError(p, "is not a PNG or JPEG image (unreadable header)") from None
+    with img:
+        if img.size != (camera.width, camera.height):
+            raise InputError(p, f"is {img.width}x{img.height} px but camera.yaml says "
+                                f"{camera.width}x{camera.height}")
+        if not verify:
+            return
+        if img.format == "PNG":
+            try:
+                img.verify()
+            except (OSError, SyntaxError, EOFError) as exc:
+                raise InputError(p, f"is truncated or corrupt (PNG check: {exc})") from None
+        elif b"\xff\xd9" not in p.read_bytes():
+            raise InputError(p, "is truncated (no JPEG end-of-image marker)")
+
+
+def read_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
+                 images_dir: str | os.PathLike, connectivity: int,
+                 snap_spacing: float | None = None) -> tuple[pa.Table, Camera]:
+    """Read and validate a whole dataset before any work: poses.csv, camera.yaml, the pose graph,
+    the images/ folder against poses.csv, and every image's header (:func:`probe_image` without
+    ``verify``: type and size). ``snap_spacing``: as for :func:`read_poses`."""
+    poses = read_poses(poses_path, snap_spacing)
+    camera = read_camera(camera_path)
+    check_pose_graph(poses, connectivity, poses_path)
+    check_images(poses, images_dir, poses_path)
+    for name in poses.column("image").to_pylist():
+        probe_image(Path(images_dir) / name, camera, verify=False)
+    return poses, camera
 
 
 def read_gray(path: str | os.PathLike, camera: Camera) -> np.ndarray:

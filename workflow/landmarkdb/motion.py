@@ -1,17 +1,18 @@
-"""Pairwise motion between images from feature-class correspondences ([D0] Alg. 6.1, SPEC §3.1).
+"""Pairwise motion between images from their correspondences ([D0] Alg. 6.1, SPEC §3.1).
 
 Correspondences: two keypoints of images a and b correspond when they belong to the same
-feature class. A class seen more than once in one image is ambiguous there and gives that image
-no correspondence. Candidate pairs are images of different poses sharing at least m classes;
-``max_partners`` > 0 keeps, for each image, only the partners with which it shares the most
-classes (a pair stays when it is among the best of either image), which bounds the work the way
-a retrieval step does, using nothing but the images.
+feature class (``class_correspondences``; ``image_matching`` adds descriptor matches). A class
+seen more than once in one image is ambiguous there and gives that image no correspondence.
+Candidate pairs are images of different poses with at least m correspondences;
+``max_partners`` > 0 keeps, for each image, only the partners with which it has the most
+(a pair stays when it is among the best of either image, ``select_pairs``), which bounds the
+work the way a retrieval step does, using nothing but the images.
 
 Motion: a robust essential matrix (OpenCV USAC: MAGSAC++ or the "accurate" preset, both with
-local optimisation; plain RANSAC is several times less accurate), decomposed by
-``cv2.recoverPose`` with the cheirality test into R^(ab) = cam_b_from_cam_a and the unit
-translation t^(ab) (X_b = R^(ab) X_a + t^(ab), SPEC §3.2). Inliers are the correspondences that
-pass both the RANSAC threshold and the cheirality test.
+local optimisation; plain RANSAC is several times less accurate), decomposed with the cheirality
+test into R^(ab) = cam_b_from_cam_a and the unit translation t^(ab) (X_b = R^(ab) X_a + t^(ab),
+SPEC §3.2). Inliers are the correspondences that pass both the RANSAC threshold and the
+cheirality test.
 
 Planar scenes: a view of one wall is a plane, where the essential matrix is ill conditioned
 (on the rendered room, pairs looking at a bare wall had 1–5° median rotation errors from E
@@ -107,6 +108,22 @@ def class_correspondences(image: np.ndarray, keypoint: np.ndarray, klass: np.nda
     return Correspondences(a, b, ptr, cat(kps_a), cat(kps_b))
 
 
+def select_pairs(corr: Correspondences, n_images: int, min_matches: int,
+                 max_partners: int) -> Correspondences:
+    """The pairs with >= min_matches correspondences; ``max_partners`` > 0 keeps, of those, the
+    pairs that are among the max_partners with most correspondences of either image."""
+    count = np.diff(corr.ptr)
+    keep = count >= min_matches
+    if max_partners > 0 and keep.any():
+        idx = np.flatnonzero(keep)
+        keep[idx] = _top_partners(n_images, corr.a[idx], corr.b[idx], count[idx], max_partners)
+    rows = np.repeat(keep, count)
+    ptr = np.zeros(int(keep.sum()) + 1, dtype=np.int64)
+    ptr[1:] = np.cumsum(count[keep])
+    return Correspondences(corr.a[keep], corr.b[keep], ptr, corr.keypoint_a[rows],
+                           corr.keypoint_b[rows])
+
+
 def _top_partners(n: int, a: np.ndarray, b: np.ndarray, shared: np.ndarray,
                   k: int) -> np.ndarray:
     """Mask of pairs that are among the k best partners (most shared classes) of a or of b."""
@@ -161,11 +178,11 @@ def estimate_motion(x_a: np.ndarray, x_b: np.ndarray, K: np.ndarray, *, method: 
     if E is None or E.shape[0] < 3 or mask is None:
         return None
     E = E[:3]
-    _, R, t, mask = cv2.recoverPose(E, x_a, x_b, K, mask=mask.copy())
-    inlier = mask.ravel() > 0
+    Kinv = np.linalg.inv(K)
+    R, t, inlier = _cheiral_decomposition(E, x_a @ Kinv[:2, :2].T + Kinv[:2, 2],
+                                          x_b @ Kinv[:2, :2].T + Kinv[:2, 2], mask.ravel() > 0)
     if inlier.sum() < 5:
         return None
-    Kinv = np.linalg.inv(K)
     F = Kinv.T @ E @ Kinv
     sq = np.asarray(pycolmap.compute_squared_sampson_error(x_a[inlier], x_b[inlier], F))
     Rs, ts = [R], [t.ravel() / np.linalg.norm(t)]
@@ -177,10 +194,40 @@ def estimate_motion(x_a: np.ndarray, x_b: np.ndarray, K: np.ndarray, *, method: 
     return PairMotion(np.stack(Rs), np.stack(ts), model, inlier, float(np.sqrt(np.mean(sq))))
 
 
+def _cheiral_decomposition(E: np.ndarray, n_a: np.ndarray, n_b: np.ndarray, inlier: np.ndarray
+                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The factorisation (R, t) of E (of cv2.decomposeEssentialMat's four) that puts the most
+    inliers in front of both cameras, and those inliers (the cheirality test).
+
+    n_a, n_b (m, 2) normalised image coordinates. The depths of a point solve
+    λ_a R x_a − λ_b x_b = −t in the least-squares sense (2 × 2 normal equations per point).
+    This is cv2.recoverPose's test, vectorised: recoverPose triangulates every point four times
+    and took longer than the essential matrix itself (~1.6 ms for 200 points).
+    """
+    R1, R2, t = cv2.decomposeEssentialMat(E)
+    t = t.ravel()
+    xa = np.c_[n_a, np.ones(len(n_a))]
+    xb = np.c_[n_b, np.ones(len(n_b))]
+    best = None
+    for R, tt in ((R1, t), (R1, -t), (R2, t), (R2, -t)):
+        ra = xa @ R.T
+        a11, a12, a22 = (ra * ra).sum(1), -(ra * xb).sum(1), (xb * xb).sum(1)
+        b1, b2 = -ra @ tt, xb @ tt
+        det = a11 * a22 - a12 * a12
+        front = inlier & ((a22 * b1 - a12 * b2) * det > 0) & ((a11 * b2 - a12 * b1) * det > 0)
+        if best is None or front.sum() > best[2].sum():
+            best = (R, tt, front)
+    return best
+
+
 def _homography_poses(x_a: np.ndarray, x_b: np.ndarray, K: np.ndarray, method: str,
                       threshold_px: float, confidence: float, max_iters: int,
                       min_inliers: float) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(R, unit t) of the homography decompositions with the points in front of both cameras."""
+    """(R, unit t) of the homography decompositions with the points in front of both cameras.
+
+    Same robust estimator as the essential matrix: OpenCV's fast USAC preset took ~30 % less
+    time on room but made the fitted rotations worse (0.19° against 0.16° median).
+    """
     H, mask = cv2.findHomography(x_a, x_b, METHODS[method], threshold_px, maxIters=max_iters,
                                  confidence=confidence)
     if H is None or mask is None or mask.sum() < max(min_inliers, 4):

@@ -36,6 +36,20 @@ def grid_adjacency(grid_i: np.ndarray, grid_j: np.ndarray, connectivity: int = 4
     return sp.csr_array((np.ones(len(r), dtype=bool), (r, c)), shape=(n, n), dtype=bool)
 
 
+def snap_to_grid(xy: np.ndarray, spacing: float) -> np.ndarray:
+    """Grid cells (n, 2) int64 of positions (n, 2) rounded to a square grid of ``spacing``.
+
+    The grid's origin is the minimum x and the minimum y, so cell indices start at 0; for datasets
+    whose poses.csv gives positions but no grid indices. Two positions may land in one cell.
+    """
+    if not spacing > 0:
+        raise ValueError(f"spacing must be positive, got {spacing}")
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(xy) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    return np.rint((xy - xy.min(axis=0)) / spacing).astype(np.int64)
+
+
 def graph_distances(adjacency: sp.csr_array, limit: int | None = None) -> np.ndarray:
     """All-pairs hop distances (int32, -1 where farther than ``limit`` or unreachable)."""
     d = dijkstra(adjacency.astype(np.float64), unweighted=True, directed=False,

@@ -9,6 +9,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from .classes_tables import descriptor_matrix
 from .errors import InputError
 from .motion import HOMOGRAPHY, Correspondences, PairEstimates
 
@@ -43,6 +44,23 @@ def keypoint_xy(features: pa.Table, names: list[str], source: str) -> list[np.nd
         arr = np.full((int(kp[rows].max(initial=-1)) + 1, 2), np.nan)
         arr[kp[rows]] = xy[rows]
         out.append(arr)
+    return out
+
+
+def keypoint_descriptors(features: pa.Table, names: list[str], source: str) -> list[np.ndarray]:
+    """Per image, (N_i, 128) float32 descriptors indexed by keypoint; InputError unless every
+    image's keypoints are numbered 0..N_i − 1 (as the features stage writes them)."""
+    img = image_index(features.column("image"), names, source)
+    kp = np.asarray(features.column("keypoint"), dtype=np.int64)
+    desc = descriptor_matrix(features, source)
+    order = np.lexsort((kp, img))
+    ptr = np.searchsorted(img[order], np.arange(len(names) + 1))
+    out = []
+    for i in range(len(names)):
+        rows = order[ptr[i]:ptr[i + 1]]
+        if not np.array_equal(kp[rows], np.arange(len(rows))):
+            raise InputError(source, f"image {names[i]!r}: keypoints are not numbered 0..N-1")
+        out.append(desc[rows].astype(np.float32))
     return out
 
 

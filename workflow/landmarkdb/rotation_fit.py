@@ -20,7 +20,8 @@ We minimise ‖Q q‖² subject to ‖q_i‖ = 1:
    the graph are tied only by weak pairs, such as the heading prior between images of a pose.
 3. Robustness: each round keeps the pairs whose residual angle between q_i q_ij and q_j is
    within a threshold (a pair dropped earlier comes back when the solution moves towards it)
-   and refines again from the current solution. The threshold starts at
+   and takes one Newton step from the current solution on the kept pairs; once the kept set
+   no longer changes, the fit is refined to convergence. The threshold starts at
    2^(rounds−1) × max_residual_deg (also the consensus tolerance of step 1) and halves each
    round down to max_residual_deg; there the loop repeats until the kept set no longer
    changes. A pair may come with alternative hypotheses (the two decompositions of a planar
@@ -97,27 +98,26 @@ def _incidence(n: int, i: np.ndarray, j: np.ndarray):
     return ptr, edge, other, first
 
 
-def _vote(k: int, q: np.ndarray, known: np.ndarray, inc, q_ij: np.ndarray, w: np.ndarray,
+def _vote(k: int, q: np.ndarray, known: np.ndarray, inc, rel: np.ndarray, w: np.ndarray,
           cos_half_tol: float) -> np.ndarray:
     """q_k from its pairs to cameras in ``known``: the weighted mean of the largest group of
-    candidates q_o q_ok (or q_o q̄_ko) that agree within the tolerance. Groups are compared by
-    their number of pairs (weight only breaks ties): several independent pairs that agree are
-    more trustworthy than one heavy pair."""
-    ptr, edge, other, first = inc
+    candidates q_o q_ok (or q_o q̄_ko; ``rel`` holds q_ok or q̄_ko per incidence) that agree
+    within the tolerance. Groups are compared by their number of pairs (weight only breaks
+    ties): several independent pairs that agree are more trustworthy than one heavy pair."""
+    ptr, edge, other, _ = inc
     sl = slice(ptr[k], ptr[k + 1])
     m = known[other[sl]]
-    e, o, k_first = edge[sl][m], other[sl][m], first[sl][m]
-    if len(e) == 0:  # no placed neighbour (an isolated root): nothing to vote with
+    if not m.any():  # no placed neighbour (an isolated root): nothing to vote with
         return q[k]
-    cand = np.where(k_first[:, None], quat.multiply(q[o], quat.conjugate(q_ij[e])),
-                    quat.multiply(q[o], q_ij[e]))
+    e, o = edge[sl][m], other[sl][m]
+    cand = quat.multiply(q[o], rel[sl][m])
     dots = cand @ cand.T
     agree = np.abs(dots) >= cos_half_tol
-    votes = agree.sum(axis=1) + (agree @ w[e]) / (w[e].sum() + 1.0)  # count, then weight
+    we = w[e]
+    votes = agree.sum(axis=1) + (agree @ we) / (we.sum() + 1.0)  # count, then weight
     best = int(np.argmax(votes))
     sel = agree[best]
-    mean = (w[e][sel] * np.sign(dots[best, sel]))[:, None] * cand[sel]
-    mean = mean.sum(axis=0)
+    mean = ((we[sel] * np.sign(dots[best, sel]))[:, None] * cand[sel]).sum(axis=0)
     return mean / np.linalg.norm(mean)
 
 
@@ -135,7 +135,8 @@ def consensus_guess(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: n
     ``root`` stay NaN.
     """
     inc = _incidence(n, i, j)
-    ptr, edge, other, _ = inc
+    ptr, edge, other, first = inc
+    rel = np.where(first[:, None], quat.conjugate(q_ij[edge]), q_ij[edge])
     cos_half_tol = float(np.cos(np.radians(tol_deg) / 2.0))
     q = np.full((n, 4), np.nan)
     placed = np.zeros(n, dtype=bool)
@@ -145,7 +146,7 @@ def consensus_guess(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: n
         s, k = heapq.heappop(heap)
         if placed[k] or -s != support[k]:
             continue  # stale entry
-        q[k] = quat.IDENTITY if k == root else _vote(k, q, placed, inc, q_ij, w, cos_half_tol)
+        q[k] = quat.IDENTITY if k == root else _vote(k, q, placed, inc, rel, w, cos_half_tol)
         placed[k] = True
         sl = slice(ptr[k], ptr[k + 1])
         for e, o in zip(edge[sl].tolist(), other[sl].tolist()):
@@ -156,7 +157,7 @@ def consensus_guess(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: n
     for _ in range(max_sweeps):
         before = q.copy()
         for k in order:
-            q[k] = _vote(k, q, placed, inc, q_ij, w, cos_half_tol)
+            q[k] = _vote(k, q, placed, inc, rel, w, cos_half_tol)
         if np.nanmax(quat.angle_deg(q[order], before[order]), initial=0.0) < tol_deg / 10:
             break
     return quat.multiply(quat.conjugate(q[root]), q)  # q_root = 1 again
@@ -223,7 +224,9 @@ def refine(q0: np.ndarray, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: np
         B = _tangent_basis(q)
         for H in (JtJ - sp.diags(np.repeat(lam, 3)), JtJ):
             step = np.zeros((n, 3))
-            step[free] = splu(H.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(-g).reshape(-1, 3)
+            lu = splu(H.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                      options={"SymmetricMode": True})  # symmetric: prefer diagonal pivots
+            step[free] = lu.solve(-g).reshape(-1, 3)
             cand, new_cost = _line_search(Q, q, B, step, cost)
             if new_cost <= cost:
                 break
@@ -300,16 +303,15 @@ def fit_rotations(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: np.
     root = int(np.argmax(comp))
     q = consensus_guess(n, i, j, q_ij, w, root, thresholds[0])
     kept = fixed | _best_in_group(residuals_deg(q, i, j, q_ij), group, thresholds[0])
-    for k in range(2 * robust_rounds):
-        q, comp, iterations = _refine_component(n, i, j, q_ij, w, kept, q, tol, max_iterations)
+    for k in range(2 * robust_rounds):  # one Newton step per round: the kept set moves little
+        q, comp, _ = _refine_component(n, i, j, q_ij, w, kept, q, tol, 1)
         res = residuals_deg(q, i, j, q_ij)
         new_kept = fixed | _best_in_group(res, group, thresholds[min(k + 1, robust_rounds - 1)])
         if k >= robust_rounds - 1 and np.array_equal(new_kept, kept):
             break
         kept = new_kept
-    else:
-        q, comp, iterations = _refine_component(n, i, j, q_ij, w, kept, q, tol, max_iterations)
-        res = residuals_deg(q, i, j, q_ij)
+    q, comp, iterations = _refine_component(n, i, j, q_ij, w, kept, q, tol, max_iterations)
+    res = residuals_deg(q, i, j, q_ij)
     return RotationFit(q, comp, kept, res, iterations)
 
 

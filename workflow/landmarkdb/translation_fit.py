@@ -5,11 +5,16 @@ poses (u, v) gives the vector equation a_e T_e − (c_v − c_u) = 0, with T_e t
 from c_u to c_v in the world frame (the image's measured direction rotated by its fitted R_i)
 and a_e > 0 the unknown distance. With c_gauge = 0 the unknowns are
 x = (c_1, …, c_{n−1} without the gauge node, a_1, …, a_r), and the weighted homogeneous system
-W A x = 0 with ‖x‖ = 1 is solved by the smallest eigenvector of (WA)ᵀ(WA): shift-invert Lanczos
-(scipy.sparse.linalg.eigsh, factorisation with a minimum-degree ordering) at a tiny negative
-shift, which keeps the factorised matrix positive definite even when the system is exactly
-consistent. The sign is chosen so that most a_e are positive; the ratio of the two smallest
-singular values tells whether the null space is one-dimensional (a unique solution up to scale).
+W A x = 0 is solved for the scale ‖a‖ = 1 of the distances (``solve_system``: the positions are
+eliminated, and the smallest eigenvector of what remains found by shift-invert Lanczos at a
+tiny negative shift, which keeps the factorised matrix positive definite even when the system
+is exactly consistent). SPEC's ‖x‖ = 1 over all unknowns is not invariant to the choice of
+gauge node: it rewards positions far from the gauge, and on the room preset it pulled the
+neighbours of the gauge (a corner pose) so far that every pair of that pose failed the residual
+test (median residual 9° against 1–2° elsewhere) and the pose went unregistered. With ‖a‖ = 1
+the positions are, for given distances, their least-squares fit, whichever node is the gauge.
+The sign is chosen so that most a_e are positive; the ratio of the two smallest singular values
+tells whether the null space is one-dimensional (a unique solution up to scale).
 
 Only nodes reached by the incremental construction of SPEC §3.5 are solved for (see
 ``fit_positions``). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the
@@ -27,10 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.linalg import eigh
 from scipy.sparse.linalg import LinearOperator, eigsh, splu
 from scipy.spatial.transform import Rotation
 
 from .rotation_fit import largest_component
+
+_DENSE_MAGNITUDES = 100  # systems of at most this many pairs are solved densely
 
 
 @dataclass(frozen=True)
@@ -84,28 +92,55 @@ def system_matrix(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.nda
 def solve_system(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray,
                  gauge: int, rng: np.random.Generator
                  ) -> tuple[np.ndarray, np.ndarray, float]:
-    """Positions (n, 3) with c_gauge = 0, magnitudes (r,), σ_2/σ_1 (two smallest singular values)."""
+    """Positions (n, 3) with c_gauge = 0, magnitudes (r,) with ‖a‖ = 1, and σ_2/σ_1 (the two
+    smallest singular values of the system reduced to the magnitudes).
+
+    With M = (WA)ᵀ(WA) in blocks of positions c and magnitudes a, the positions that fit given
+    magnitudes best are c = −M_cc⁻¹ M_ca a, which leaves aᵀ S a with the Schur complement
+    S = M_aa − M_ac M_cc⁻¹ M_ca to minimise over ‖a‖ = 1: its smallest eigenvector. Small systems
+    take a dense eigendecomposition of S; larger ones shift-invert Lanczos, where (S − σ)⁻¹ is
+    the magnitude block of (M − σ B)⁻¹, B = diag(0, I), from one sparse factorisation of M.
+    """
     WA = system_matrix(n, u, v, T, w, gauge)
     M = (WA.T @ WA).tocsc()
-    dim = M.shape[0]
-    shift = -1e-9 * float(M.diagonal().mean())
-    k = min(2, dim - 1)
-    # minimum-degree ordering eliminates the magnitudes (6 neighbours each) first: ~50x less
-    # fill-in than eigsh's default factorisation at the size of the room
-    lu = splu((M - shift * sp.eye(dim, format="csc")).tocsc(), permc_spec="MMD_AT_PLUS_A")
-    op = LinearOperator((dim, dim), matvec=lu.solve, dtype=np.float64)
-    vals, vecs = eigsh(M, k=k, sigma=shift, which="LM", OPinv=op, v0=rng.standard_normal(dim))
+    n_c, dim = 3 * (n - 1), M.shape[0]
+    r = dim - n_c
+    Mca, Maa = M[:n_c, n_c:].tocsc(), M[n_c:, n_c:].tocsc()
+    positions = _factorise(M[:n_c, :n_c])
+    eps = 1e-9 * float(M.diagonal().mean())  # the shift, and the floor of the eigenvalues
+    if r <= _DENSE_MAGNITUDES:
+        S = Maa.toarray() - Mca.T @ positions.solve(Mca.toarray())
+        vals, vecs = eigh((S + S.T) / 2, subset_by_index=[0, min(1, r - 1)])
+    else:
+        # minimum-degree ordering eliminates the magnitudes (6 neighbours each) first: ~50x
+        # less fill-in than the default ordering at the size of the room
+        full = _factorise(M + eps * sp.diags(np.r_[np.zeros(n_c), np.ones(r)], format="csc"))
+
+        def inverse(y: np.ndarray) -> np.ndarray:  # (S + eps)⁻¹ y
+            return full.solve(np.r_[np.zeros(n_c), y.ravel()])[n_c:]
+
+        def schur(y: np.ndarray) -> np.ndarray:
+            return Maa @ y.ravel() - Mca.T @ positions.solve(Mca @ y.ravel())
+
+        vals, vecs = eigsh(LinearOperator((r, r), matvec=schur, dtype=np.float64), k=2,
+                           sigma=-eps, which="LM",
+                           OPinv=LinearOperator((r, r), matvec=inverse, dtype=np.float64),
+                           v0=rng.standard_normal(r))
     order = np.argsort(vals)
-    vals, vecs = np.clip(vals[order], 0.0, None), vecs[:, order]
-    x = vecs[:, 0]
-    a = x[3 * (n - 1):]
+    vals, a = np.clip(vals[order], 0.0, None), vecs[:, order[0]]
     if np.count_nonzero(a < 0) > len(a) / 2:
-        x, a = -x, -a
+        a = -a
     pos = np.zeros((n, 3))
-    pos[np.arange(n) != gauge] = x[: 3 * (n - 1)].reshape(-1, 3)
-    # σ_2/σ_1, both floored at the shift: ≈ 1 for a 2-D null space, huge for an exact unique one
-    ratio = float(np.sqrt((vals[-1] - shift) / (vals[0] - shift))) if k == 2 else float("inf")
+    pos[np.arange(n) != gauge] = -positions.solve(Mca @ a).reshape(-1, 3)
+    # σ_2/σ_1, both floored at eps: ≈ 1 for a 2-D null space, huge for an exact unique one
+    ratio = float(np.sqrt((vals[-1] + eps) / (vals[0] + eps))) if len(vals) == 2 else float("inf")
     return pos, a, ratio
+
+
+def _factorise(A: sp.spmatrix):
+    """Sparse LU of a symmetric positive (semi)definite matrix, preferring diagonal pivots."""
+    return splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                options={"SymmetricMode": True})
 
 
 def direction_residuals_deg(pos: np.ndarray, u: np.ndarray, v: np.ndarray,

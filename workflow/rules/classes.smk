@@ -16,6 +16,7 @@ rule classes_match:
         tau=config["classes"]["tau"],
         blocks=config["classes"]["blocks"],
         connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
     threads: 1
     resources:
         mem_mb=2000,  # measured ~1 GB peak RSS on room (374k features)
@@ -43,6 +44,7 @@ rule classes_gather:
         tau=config["classes"]["tau"],
         blocks=config["classes"]["blocks"],
         connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
         geometry=config["classes"]["geometry"],
     log:
         "data/{dataset}/logs/classes/gather.log",
@@ -67,6 +69,7 @@ rule classes_truth:
     params:
         eps=config["classes"]["eps"],
         connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
         truth=config["classes"]["truth"],
     log:
         "data/{dataset}/logs/classes/truth.log",

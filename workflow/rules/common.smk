@@ -1,9 +1,11 @@
 # Glue shared by all stages: config validation, dataset paths, wildcard constraints.
 import re
+from pathlib import Path
 
 from snakemake.utils import validate
 
 from landmarkdb.config import validate_config
+from landmarkdb.dataset import has_grid_indices
 
 # Our check first: it names every offending key in one line each (and checks preset geometry);
 # snakemake's validate then applies the same schema as the workflow's formal contract.
@@ -22,6 +24,16 @@ wildcard_constraints:
 def is_preset(dataset):
     """A synthetic preset is rendered by the pipeline; any other dataset must already exist."""
     return dataset in PRESETS
+
+
+def pose_snap(wildcards):
+    """Param `snap` of the rules whose outputs depend on the pose grid: pose_graph.snap_spacing when
+    the dataset's poses.csv has no grid indices (they are then snapped from x, y), else None, so
+    that changing the spacing reruns exactly what it shapes, and only for such datasets."""
+    poses = Path(f"data/{wildcards.dataset}/poses.csv")
+    if is_preset(wildcards.dataset) or not poses.is_file() or has_grid_indices(poses):
+        return None
+    return config["pose_graph"]["snap_spacing"]
 
 
 def dataset_inputs(dataset):
@@ -118,7 +130,8 @@ def sim_optimum_chunks(setting):
 
 
 def poses_gather_inputs(wildcards):
-    """Inputs of rule poses_gather: every method's poses and timings, ground truth for presets."""
+    """Inputs of rule poses_gather: every method's poses and timings, and ground truth for a
+    preset or for any dataset that brings its own gt/cameras.parquet (then scored the same way)."""
     root = f"data/{wildcards.dataset}"
     inputs = {
         "poses": f"{root}/poses.csv",
@@ -130,6 +143,7 @@ def poses_gather_inputs(wildcards):
     for mapper in ("incremental", "global"):
         inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
         inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"
-    if is_preset(wildcards.dataset):
-        inputs["truth"] = f"{root}/gt/cameras.parquet"
+    truth = f"{root}/gt/cameras.parquet"
+    if is_preset(wildcards.dataset) or Path(truth).exists():
+        inputs["truth"] = truth
     return inputs

@@ -30,5 +30,7 @@ rule features_gather:
         sift=config["features"]["sift"],
     log:
         "data/{dataset}/logs/features/gather.log",
+    benchmark:
+        "data/{dataset}/benchmarks/features/gather.tsv"
     script:
         "../scripts/features_gather.py"

@@ -11,7 +11,10 @@ rule filter_visibility:
         metrics="data/{dataset}/metrics/filtering.json",
     params:
         filter=config["filter"],
+        snap=pose_snap,
     log:
         "data/{dataset}/logs/filter.log",
+    benchmark:
+        "data/{dataset}/benchmarks/filter.tsv"
     script:
         "../scripts/filter.py"

@@ -76,7 +76,11 @@ rule poses_colmap_map:
         mapper="incremental|global",
     params:
         seed=config["poses"]["seed"],
-    threads: workflow.cores
+    # One thread: COLMAP's mappers are not bit-reproducible on several (room-tiny, 2 threads:
+    # the global mapper's camera centres differed by ~1e-12 m from run to run, and one run in four
+    # of the incremental mapper gave another secondary model; at 1 thread every run was
+    # identical). The two mapper jobs run side by side instead.
+    threads: 1
     log:
         "data/{dataset}/logs/poses/colmap_{mapper}.log",
         colmap="data/{dataset}/logs/poses/colmap_{mapper}.colmap.log",
@@ -94,5 +98,7 @@ rule poses_gather:
         metrics="data/{dataset}/metrics/poses.json",
     log:
         "data/{dataset}/logs/poses/gather.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/gather.tsv"
     script:
         "../scripts/poses_gather.py"

@@ -18,6 +18,7 @@ rule decompose:
         seed=config["regions"]["seed"],
         phi=config["regions"]["phi"],
         connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
     log:
         "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}.log",
     benchmark:
@@ -38,5 +39,7 @@ rule landmarks:
         metrics="data/{dataset}/metrics/landmarks/{setting}.json",
     log:
         "data/{dataset}/logs/landmarks/{setting}.log",
+    benchmark:
+        "data/{dataset}/benchmarks/landmarks/{setting}.tsv"
     script:
         "../scripts/landmarks.py"

@@ -23,6 +23,7 @@ rule report_html:
         figures=report_figures(),
     params:
         connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
         benchmarks=lambda w: f"data/{w.dataset}/benchmarks",
     log:
         "data/{dataset}/logs/report.log",

@@ -199,9 +199,10 @@ properties:
   pose_graph:
     type: object
     additionalProperties: false
-    required: [connectivity]
+    required: [connectivity, snap_spacing]
     properties:
       connectivity: {enum: [4, 8]}
+      snap_spacing: {$ref: "#/$defs/positive"}
   classes:
     type: object
     additionalProperties: false
@@ -235,10 +236,13 @@ properties:
       pairs:
         type: object
         additionalProperties: false
-        required: [min_correspondences, max_partners, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
+        required: [min_correspondences, max_partners, match_radius_m, match_max_yaw_deg, match_ratio, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
         properties:
           min_correspondences: {type: integer, minimum: 5}
           max_partners: {type: integer, minimum: 0}
+          match_radius_m: {$ref: "#/$defs/nonnegative"}
+          match_max_yaw_deg: {type: number, minimum: 0, maximum: 180}
+          match_ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
           method: {enum: [magsac, accurate]}
           threshold_px: {$ref: "#/$defs/positive"}
           confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}

@@ -16,7 +16,7 @@ from landmarkdb.logs import log
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, par.snap)
     pose_ids, _ = pose_graph(poses, int(par.connectivity))
     camera = read_camera(inp.camera)
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
@@ -38,7 +38,8 @@ def main(snakemake):
                   one_way_matches=len(matches.one_way))
     for key, value in counts.items():
         log.info("%s: %s", key, value)
-    params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity, "geometry": dict(geo)}
+    params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity, "geometry": dict(geo),
+              "snap_spacing": par.snap}
     inputs = {"features": inp.features, "poses": inp.poses, "camera": inp.camera}
     write_parquet(classes_table(features, pose_ids, feature_pose, classes), out.classes,
                   stage="classes", params=params, inputs=inputs)

@@ -3,7 +3,8 @@
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet
 from landmarkdb.classes_tables import descriptor_matrix, feature_poses, matches_table, pose_graph
-from landmarkdb.dataset import read_poses
+from landmarkdb.dataset import check_pose_graph, read_poses
+from landmarkdb.features import FEATURES_SCHEMA
 from landmarkdb.equivalence import match_pairs, pair_cost, pose_offsets, split_pairs
 from landmarkdb.logs import log, progress
 from landmarkdb.pose_graph import pairs_within
@@ -12,9 +13,10 @@ from landmarkdb.pose_graph import pairs_within
 def main(snakemake):
     inp, par = snakemake.input, snakemake.params
     block = int(snakemake.wildcards.block)
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, par.snap)
+    check_pose_graph(poses, int(par.connectivity), inp.poses)
     pose_ids, adjacency = pose_graph(poses, int(par.connectivity))
-    features = read_parquet(inp.features, columns=["image", "descriptor"])
+    features = read_parquet(inp.features, ["image", "descriptor"], FEATURES_SCHEMA)
     descriptors = descriptor_matrix(features, inp.features)
     feature_pose = feature_poses(features.column("image").to_numpy(zero_copy_only=False), poses,
                                  pose_ids, inp.features)
@@ -29,7 +31,7 @@ def main(snakemake):
              len(matches.one_way))
     write_parquet(matches_table(matches), snakemake.output[0], stage="classes_match",
                   params={"eps": par.eps, "tau": par.tau, "blocks": par.blocks, "block": block,
-                          "connectivity": par.connectivity},
+                          "connectivity": par.connectivity, "snap_spacing": par.snap},
                   inputs={"features": inp.features, "poses": inp.poses})
 
 

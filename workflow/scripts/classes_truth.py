@@ -18,7 +18,7 @@ from landmarkdb.scene import load_scene
 
 def main(snakemake):
     inp, par = snakemake.input, snakemake.params
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, par.snap)
     pose_ids, adjacency = pose_graph(poses, int(par.connectivity))
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size", "angle"])
     classes = read_parquet(inp.classes, columns=["image", "keypoint", "class"])

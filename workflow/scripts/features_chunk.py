@@ -7,7 +7,7 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import checksum, provenance, write_parquet
-from landmarkdb.dataset import check_images, read_camera, read_gray, read_poses
+from landmarkdb.dataset import probe_image, read_dataset, read_gray
 from landmarkdb.features import FEATURES_SCHEMA, chunk_members, detect, features_table, sift_detector
 from landmarkdb.logs import log, progress
 
@@ -15,12 +15,17 @@ from landmarkdb.logs import log, progress
 def main(snakemake):
     inp = snakemake.input
     cv2.setNumThreads(1)  # parallelism comes from the chunk jobs
-    poses = read_poses(inp.poses)
-    camera = read_camera(inp.camera)
-    check_images(poses, inp.images, inp.poses)
+    # Every chunk validates the whole dataset (and fully checks its own image files) before any
+    # SIFT. The pose graph (connectivity, snap spacing) is read for the checks only: it does not
+    # shape the features, so it is no param (a param would rerun SIFT whenever it changes).
+    graph = snakemake.config["pose_graph"]
+    poses, camera = read_dataset(inp.poses, inp.camera, inp.images, int(graph["connectivity"]),
+                                 graph["snap_spacing"])
     names = poses.column("image").to_pylist()
     chunk = int(snakemake.wildcards.chunk)
     members = chunk_members(len(names), int(snakemake.params.chunks), chunk)
+    for i in members:
+        probe_image(Path(inp.images) / names[i], camera)
     detector = sift_detector(snakemake.params.sift)
     tables, inputs = [], {"poses": inp.poses, "camera": inp.camera}
     for i in progress(members, len(members), f"SIFT chunk {chunk}"):

@@ -22,7 +22,8 @@ def main(snakemake):
         tables.append(read_parquet(path))
     table = pa.concat_tables(tables)
     record = {**first, "inputs": dict(sorted(inputs.items()))}
-    names = read_poses(snakemake.input.poses).column("image").to_pylist()
+    snap = snakemake.config["pose_graph"]["snap_spacing"]  # only the image names are used here
+    names = read_poses(snakemake.input.poses, snap).column("image").to_pylist()
     per_image = dict(zip(*np.unique(table.column("image").to_numpy(zero_copy_only=False),
                                     return_counts=True)))
     counts = np.array([per_image.get(n, 0) for n in names])

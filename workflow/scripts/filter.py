@@ -7,6 +7,7 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.classes_tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.filtering import FilterParams, filter_visibility
 from landmarkdb.logs import log
@@ -15,14 +16,15 @@ from landmarkdb.logs import log
 def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     params = FilterParams(**snakemake.params.filter)
-    poses = unique_poses(read_poses(inp.poses))
-    vis = read_parquet(inp.visibility, ["pose", "class"])
+    poses = unique_poses(read_poses(inp.poses, snakemake.params.snap))
+    vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     index = pose_rows(poses["pose"], vis.column("pose"), inp.visibility)
     res = filter_visibility(poses["grid_i"], poses["grid_j"], index, np.asarray(vis.column("class")), params)
     inputs = {"visibility": inp.visibility, "poses": inp.poses}
+    prov = {**snakemake.params.filter, "snap_spacing": snakemake.params.snap}
     table = pa.table({"pose": poses["pose"][res["pose_index"]].astype(np.int32),
                       "class": res["class"].astype(np.int32)})
-    write_parquet(table, out.visibility, stage="filter", params=snakemake.params.filter, inputs=inputs)
+    write_parquet(table, out.visibility, stage="filter", params=prov, inputs=inputs)
     stats = pa.table({
         "class": res["stats_class"].astype(np.int32),
         **{k: res[k].astype(np.int32) for k in ("area_before", "components_before", "holes_before",
@@ -30,7 +32,7 @@ def main(snakemake):
         "kept": pa.array(res["reason"] == ""),
         "reason": pa.array([r or None for r in res["reason"]], pa.string()),
     })
-    write_parquet(stats, out.stats, stage="filter", params=snakemake.params.filter, inputs=inputs)
+    write_parquet(stats, out.stats, stage="filter", params=prov, inputs=inputs)
     kept = res["reason"] == ""
     area = res["area_after"][kept]
     reasons, counts = np.unique(res["reason"][~kept], return_counts=True)

@@ -16,7 +16,7 @@ from landmarkdb.logs import log
 def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     setting = snakemake.wildcards.setting
-    poses = unique_poses(read_poses(inp.poses))
+    poses = unique_poses(read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"]))
     pose_xy = {int(p): (float(x), float(y)) for p, x, y in zip(poses["pose"], poses["x"], poses["y"])}
     fitted = read_parquet(inp.fitted)
     fitted = fitted.filter(pc.equal(fitted.column("method"), "ours"))

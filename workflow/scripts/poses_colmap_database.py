@@ -12,7 +12,8 @@ from landmarkdb.poses_tables import keypoint_xy, read_pairs
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
-    names = read_poses(inp.poses).column("image").to_pylist()
+    snap = snakemake.config["pose_graph"]["snap_spacing"]  # only the image names are used here
+    names = read_poses(inp.poses, snap).column("image").to_pylist()
     camera = read_camera(inp.camera)
     xy = keypoint_xy(read_parquet(inp.features, columns=["image", "keypoint", "x", "y"]), names,
                      inp.features)

@@ -37,7 +37,7 @@ def stderr_to(path):
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
     mapper = snakemake.wildcards.mapper
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"])
     names = poses.column("image").to_pylist()
     targets = np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y")),
                     np.zeros(len(names))]

@@ -14,7 +14,8 @@ from landmarkdb.poses_tables import poses_table, read_method, read_truth
 
 def main(snakemake):
     inp, out = snakemake.input, snakemake.output
-    names = read_poses(inp.poses).column("image").to_pylist()
+    snap = snakemake.config["pose_graph"]["snap_spacing"]  # only the image names are used here
+    names = read_poses(inp.poses, snap).column("image").to_pylist()
     methods = {m: read_method(read_parquet(inp[m]), names, inp[m]) for m in ESTIMATES}
     if "truth" in inp.keys():
         methods["truth"] = read_truth(read_parquet(inp.truth), names, inp.truth)
@@ -27,8 +28,10 @@ def main(snakemake):
     for method, m in metrics.items():
         log.info("%s: %s", method, m)
     table = pa.concat_tables([poses_table(m, names, *methods[m]) for m in methods])
+    # the table's inputs; the JSON summaries feed only the metrics (and hold timings, which
+    # would make the provenance, and so the file, differ from run to run)
     write_parquet(table, out.poses, stage="poses", params={},
-                  inputs={k: inp[k] for k in inp.keys()})
+                  inputs={k: inp[k] for k in ("poses", *methods)})
     write_text(out.metrics, json.dumps({"poses": metrics}, indent=2, sort_keys=True) + "\n")
 
 

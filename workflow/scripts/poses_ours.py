@@ -15,7 +15,7 @@ from landmarkdb.poses_tables import poses_table, read_pairs
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"])
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
     up = unique_poses(poses)

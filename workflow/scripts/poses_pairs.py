@@ -9,24 +9,32 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.logs import log
-from landmarkdb.motion import HOMOGRAPHY, class_correspondences, estimate_pairs
-from landmarkdb.poses_tables import class_rows, keypoint_xy, pairs_table
+from landmarkdb.image_matching import pair_correspondences
+from landmarkdb.motion import HOMOGRAPHY, estimate_pairs
+from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, pairs_table
 
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params.pairs
-    poses = read_poses(inp.poses)
+    poses = read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"])
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
     pose_ids = np.asarray(poses.column("pose"))
     pose_index = np.unique(pose_ids, return_inverse=True)[1]
-    xy = keypoint_xy(read_parquet(inp.features, columns=["image", "keypoint", "x", "y"]), names,
-                     inp.features)
+    features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "descriptor"])
+    xy = keypoint_xy(features, names, inp.features)
+    descriptors = keypoint_descriptors(features, names, inp.features)
     img, kp, cls = class_rows(read_parquet(inp.classes, columns=["image", "keypoint", "class"]),
                               names, inp.classes)
     start = time.perf_counter()
-    corr = class_correspondences(img, kp, cls, pose_index, par["min_correspondences"],
-                                 par["max_partners"])
+    corr = pair_correspondences(
+        img, kp, cls, descriptors, pose_index,
+        np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y"))],
+        np.asarray(poses.column("yaw_deg")), min_correspondences=par["min_correspondences"],
+        max_partners=par["max_partners"], radius_m=par["match_radius_m"],
+        max_yaw_deg=par["match_max_yaw_deg"], ratio=par["match_ratio"],
+        threads=snakemake.threads)
+    matching = time.perf_counter() - start
     log.info("%d candidate pairs of %d images", len(corr), len(names))
     est = estimate_pairs(corr, xy, camera.K, method=par["method"],
                          threshold_px=par["threshold_px"], confidence=par["confidence"],
@@ -36,7 +44,8 @@ def main(snakemake):
     summary = {"candidates": len(corr), "estimated": int(np.count_nonzero(est.weight > 0)),
                "homography_hypotheses": int(np.count_nonzero(est.model == HOMOGRAPHY)),
                "inliers_median": float(np.median(est.inliers)) if len(corr) else None,
-               "seconds": seconds}
+               "matches_median": float(np.median(np.diff(corr.ptr))) if len(corr) else None,
+               "matching_seconds": matching, "seconds": seconds}
     log.info("%s", summary)
     write_parquet(pairs_table(names, pose_ids, corr, est), out.pairs, stage="poses", params=par,
                   inputs={"classes": inp.classes, "features": inp.features, "poses": inp.poses,

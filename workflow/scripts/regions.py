@@ -6,6 +6,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
+from landmarkdb.classes_tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.logs import log
@@ -16,8 +17,8 @@ def main(snakemake):
     inp, out, w = snakemake.input, snakemake.output, snakemake.wildcards
     algorithm, k, eps = w.algorithm, int(w.k), int(w.eps)
     p = snakemake.params
-    poses = unique_poses(read_poses(inp.poses))
-    vis = read_parquet(inp.visibility, ["pose", "class"])
+    poses = unique_poses(read_poses(inp.poses, p.snap))
+    vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
     world, classes = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
@@ -32,7 +33,7 @@ def main(snakemake):
                     f" over its whole {eps}-neighbourhood" if eps else "")
     log.info("%s k=%d eps=%d delta=%d: %s", algorithm, k, eps, p.delta, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "seed": p.seed,
-              "phi": p.phi, "connectivity": p.connectivity}
+              "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

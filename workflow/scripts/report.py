@@ -15,7 +15,7 @@ def main(snakemake):
     data = ReportData(
         dataset=snakemake.wildcards.dataset,
         metrics=read_json(inp.metrics),
-        poses=read_poses(inp.poses),
+        poses=read_poses(inp.poses, snakemake.params.snap),
         features=read_parquet(inp.features, ["image"]),
         fitted=read_parquet(inp.fitted),
         filter_stats=read_parquet(inp.filter_stats),

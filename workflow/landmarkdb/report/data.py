@@ -17,6 +17,7 @@ _SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
 _JOB_NUMBER = re.compile(r"[_/]\d+$")  # chunk_3, match_0, rect-type1/0
 STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks",
                "worlds", "decompose", "optimum")  # the last three: the simulator's
+_PER_SETTING = {"regions": "decompose", "landmarks": "database"}  # stage -> its one job per setting
 
 
 @dataclass(frozen=True)
@@ -103,8 +104,8 @@ def stage_times(benchmarks: Mapping[str, float]) -> list[TimeGroup]:
         parts = path.removesuffix(".tsv").split("/")
         stage = parts[0]
         job = _JOB_NUMBER.sub("", "/".join(parts[1:])) if len(parts) > 1 else parts[0]
-        if stage == "regions":
-            job = "decompose"  # one file per setting; the settings are listed with the regions
+        if stage in _PER_SETTING:
+            job = _PER_SETTING[stage]  # one file per setting; the settings are listed with the regions
         groups.setdefault((stage, job), []).append(float(seconds))
     rank = {s: n for n, s in enumerate(STAGE_ORDER)}
     keys = sorted(groups, key=lambda k: (rank.get(k[0], len(rank)), k[0], k[1]))

@@ -102,6 +102,8 @@ _CLASS_ROWS = [
 _TRUTH_ROWS = [
     ("purity", "purity: share of classes (≥ 2 poses) whose keypoints are all one scene feature"),
     ("purity_min16_poses", "purity of the classes seen from ≥ 16 poses"),
+    ("purity_majority", "share of classes (≥ 2 poses) without a wrong keypoint (one that is not the "
+                        "scene feature of the class's most agreed-with keypoint)"),
     ("pairwise_precision", "precision: keypoint pairs in one class that are one scene feature"),
     ("pairwise_recall", "recall: keypoint pairs of one scene feature (poses ≤ eps apart) in one class"),
     ("truth_classes_evaluated", "classes evaluated (seen from ≥ 2 poses)"),
@@ -126,7 +128,9 @@ def classes_section(data: ReportData) -> tuple[h.Section, Figures]:
                                               "retained classes", "Poses per class"))}
     parts = [h.paragraph("Keypoints of poses at most eps hops apart are matched; mutual matches join "
                          "classes, and a class with a one-way match or with two keypoints in one pose "
-                         "is excluded as ambiguous (thesis Algorithm 6.3)."),
+                         "is excluded as ambiguous (thesis Algorithm 6.3). Unless switched off, a class "
+                         "whose keypoints' viewing rays from the nominal poses do not meet in one scene "
+                         "point is excluded too (inconsistent geometry; ours)."),
              h.row(h.table(["quantity", "value"], rows, caption="Classes"),
                    h.figure(figs["poses_per_class"], "histogram of poses per class",
                             "Retained classes by the number of poses they are seen from."))]
@@ -300,7 +304,10 @@ def filtering_section(data: ReportData) -> tuple[h.Section, Figures]:
                           "Visibility regions of a few classes on the pose grid (like thesis Fig. 8.6): "
                           "kept classes of decreasing size, then the largest class dropped for each "
                           "reason."))
-    if stats["kept"].sum() == 0:
+    if len(stats["kept"]) == 0:
+        parts.append(h.note("No feature class reached the filter: no region can be formed from this "
+                            "visibility data."))
+    elif stats["kept"].sum() == 0:
         parts.append(h.note(f"Filtering removed every class ({len(stats['kept'])} before): no region "
                             "can be formed from this visibility data."))
     return h.Section("filtering", "Filtering", "".join(parts)), figs
@@ -328,7 +335,8 @@ def _no_region_reason(k: int, eps: int, delta: int | None, coverable: int) -> st
     if coverable == 0:
         ball = f" from every pose of its {eps}-neighbourhood" if eps else ""
         return f"no pose sees {k} filtered features{ball}"
-    return (f"{coverable} poses are k-coverable, but no candidate region covers more than delta = "
+    poses = "1 pose is" if coverable == 1 else f"{coverable} poses are"
+    return (f"{poses} k-coverable, but no candidate region covers more than delta = "
             f"{h.fmt(delta)} new poses (the hole rule)")
 
 

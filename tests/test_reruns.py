@@ -1,0 +1,262 @@
+"""Interrupted and repeated runs on room-tiny: byte-identical outputs, exact reruns, provenance.
+
+Each run here uses a copy of the code of the session's ``tiny_run``, package included (through
+PYTHONPATH), not the working tree, which may change meanwhile: every comparison is between runs
+of the very same workflow.
+"""
+
+from __future__ import annotations
+
+import glob
+import hashlib
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from landmarkdb.artifacts import checksum, read_provenance
+
+DATA = "data/room-tiny"
+TINY = ("--config", "dataset=room-tiny")
+
+
+def copy_code(run: Path, dest: Path) -> Path:
+    """A fresh workflow directory with the Snakefile, config and workflow/ of ``run``."""
+    dest.mkdir(parents=True)
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy2(run / name, dest / name)
+    shutil.copytree(run / "workflow", dest / "workflow")
+    return dest
+
+
+def copy_run(run: Path, dest: Path) -> Path:
+    """A copy of a finished run: code, data, reports and Snakemake's metadata (mtimes kept)."""
+    return Path(shutil.copytree(run, dest, symlinks=True))
+
+
+def env(root: Path) -> dict[str, str]:
+    """The environment of a run in ``root``: its own copy of the package first on the path."""
+    return {**os.environ, "PYTHONPATH": str(root / "workflow")}
+
+
+def snakemake(root: Path, *args: str, timeout: int = 900) -> subprocess.CompletedProcess:
+    """Run snakemake in ``root`` with its own package."""
+    exe = Path(sys.executable).with_name("snakemake")
+    return subprocess.run([str(exe), *args], cwd=root, env=env(root), capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def sha256s(root: Path, pattern: str = "**/*.parquet") -> dict[str, str]:
+    """SHA-256 of every non-hidden file matching ``pattern`` under data/room-tiny."""
+    base = root / DATA
+    out = {}
+    for f in sorted(base.glob(pattern)):
+        rel = f.relative_to(base)
+        if f.is_file() and not any(part.startswith(".") for part in rel.parts):
+            out[rel.as_posix()] = hashlib.sha256(f.read_bytes()).hexdigest()
+    return out
+
+
+def planned(root: Path, *args: str) -> dict[str, int]:
+    """Rule -> job count of the plan of ``snakemake -n``."""
+    dry = snakemake(root, "-n", "--cores", "2", *args)
+    out = dry.stdout + dry.stderr
+    assert dry.returncode == 0, out[-3000:]
+    if "Nothing to be done" in out:
+        return {}
+    table = out.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)\s*$", table, re.M)}
+
+
+def overlay(path: Path, values: dict) -> str:
+    path.write_text(yaml.safe_dump(values))
+    return str(path)
+
+
+def start(root: Path, *args: str) -> subprocess.Popen:
+    """snakemake --cores 2 in its own process group (so that one signal reaches every job)."""
+    exe = Path(sys.executable).with_name("snakemake")
+    with open(root / f"snakemake-{time.monotonic_ns()}.out", "w") as log:  # the child keeps it open
+        return subprocess.Popen([str(exe), "--cores", "2", *args, *TINY], cwd=root, env=env(root),
+                                stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def wait_for(root: Path, pattern: str, proc: subprocess.Popen, timeout: float = 600) -> None:
+    """Poll until a file matching ``pattern`` exists (fail if snakemake ends first)."""
+    end = time.monotonic() + timeout
+    while not glob.glob(str(root / pattern)):
+        assert proc.poll() is None, f"snakemake ended (status {proc.returncode}) before {pattern}"
+        assert time.monotonic() < end, f"no {pattern} after {timeout} s"
+        time.sleep(0.1)
+
+
+def settings(cfg: dict) -> int:
+    """Number of decomposition settings (algorithm x k x eps) of a config."""
+    r = cfg["regions"]
+    return len(r["algorithms"]) * len(r["k"]) * len(r["eps"])
+
+
+@pytest.fixture(scope="module")
+def cfg(tiny_run) -> dict:
+    """The config the runs here use (that of tiny_run's copy)."""
+    return yaml.safe_load((tiny_run / "config.yaml").read_text())
+
+
+def interrupt(proc: subprocess.Popen, sig: signal.Signals) -> None:
+    os.killpg(proc.pid, sig)
+    proc.wait(timeout=120)
+
+
+def state(root: Path) -> dict:
+    """What an interrupt left behind: unreadable (partial) Parquet files, Snakemake's locks, and
+    processes still running in the run's directory."""
+    unreadable = []
+    for f in (root / DATA).rglob("*.parquet"):
+        if not f.name.startswith("."):
+            try:
+                pq.read_metadata(f)
+            except Exception:  # noqa: BLE001 (any failure means a partial file)
+                unreadable.append(str(f.relative_to(root)))
+    alive = []
+    for p in glob.glob("/proc/[0-9]*"):
+        try:
+            if os.readlink(f"{p}/cwd").startswith(str(root)):
+                alive.append(p)
+        except OSError:
+            pass
+    locks = root / ".snakemake" / "locks"
+    return {"unreadable": unreadable, "locks": sorted(os.listdir(locks)) if locks.is_dir() else [],
+            "alive": alive}
+
+
+@pytest.fixture(scope="module")
+def interrupted_run(tiny_run, tmp_path_factory):
+    """room-tiny run from scratch with two interruptions, resumed the documented way.
+
+    1. SIGKILL to the whole process group while SIFT is running: the heaviest of features,
+       classes and poses (benchmark TSVs of room-tiny: 27-29 s of job time against 19-23 s for
+       classes without the truth scoring and 11-28 s for poses, by machine load; on room SIFT
+       took 12 min of job time, the classes stage under 1 min).
+    2. `--unlock`, rerun with `--rerun-incomplete`, SIGTERM while the poses stage runs.
+    3. Rerun with `--rerun-incomplete` to the end.
+    """
+    root = copy_code(tiny_run, tmp_path_factory.mktemp("interrupted") / "repo")
+    seen = {}
+    proc = start(root)
+    wait_for(root, f"{DATA}/features/chunk_*.parquet", proc)  # one chunk done, others running
+    interrupt(proc, signal.SIGKILL)
+    seen["kill"] = state(root)
+    seen["kill"]["features_done"] = (root / DATA / "features.parquet").exists()
+    seen["locked_rerun"] = snakemake(root, "--cores", "2", "--rerun-incomplete", *TINY)
+    seen["unlock"] = snakemake(root, "--unlock", "--cores", "1", *TINY)
+    proc = start(root, "--rerun-incomplete")
+    wait_for(root, f"{DATA}/logs/poses/colmap_database.log", proc)
+    interrupt(proc, signal.SIGTERM)
+    seen["term"] = state(root)
+    seen["term"]["database"] = (root / DATA / "colmap" / "database.db").exists()
+    seen["term"]["poses_done"] = (root / DATA / "poses.parquet").exists()
+    seen["final"] = snakemake(root, "--cores", "2", "--rerun-incomplete", *TINY)
+    return root, seen
+
+
+def test_interrupted_runs_leave_no_partial_artifacts(interrupted_run):
+    _, seen = interrupted_run
+    kill, term = seen["kill"], seen["term"]
+    assert not kill["features_done"], "the kill came too late to interrupt SIFT"
+    assert kill["unreadable"] == [] and kill["alive"] == []
+    # SIGKILL leaves Snakemake's lock behind: even with --rerun-incomplete the next run refuses
+    # until --unlock (README)
+    assert kill["locks"], "expected Snakemake's lock to survive SIGKILL"
+    locked = seen["locked_rerun"]
+    assert locked.returncode != 0 and "LockException" in locked.stderr and "--unlock" in locked.stderr
+    assert seen["unlock"].returncode == 0, seen["unlock"].stderr[-2000:]
+    # SIGTERM: Snakemake stops its jobs, deletes their outputs and releases the lock
+    assert not term["poses_done"]
+    assert term["unreadable"] == [] and term["alive"] == [] and term["locks"] == []
+    assert not term["database"], "the half-written COLMAP database of the killed job must be gone"
+    final = seen["final"]
+    assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
+
+
+def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):
+    """Two independent runs in two directories (one interrupted twice and resumed) give the same
+    bytes for every Parquet file of every stage, and for the COLMAP database and models."""
+    root, _ = interrupted_run
+    ours, theirs = sha256s(tiny_run), sha256s(root)
+    stages = {read_provenance(tiny_run / DATA / f)["stage"] for f in ours}
+    assert {"render", "features", "classes", "poses", "filter", "regions", "landmarks"} <= stages
+    assert ours.keys() == theirs.keys()
+    differ = [f for f in ours if ours[f] != theirs[f]]
+    assert differ == [], f"not byte-identical: {differ}"
+    colmap = sha256s(tiny_run, "colmap/**/*")
+    assert colmap and colmap == sha256s(root, "colmap/**/*")
+
+
+def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cfg, tmp_path):
+    """filter.min_poses: the plan is filtering and everything after it; running the filter and one
+    decomposition setting (all the region jobs would take long) changes exactly their
+    artifacts, and the rest of the plan remains."""
+    root = copy_run(tiny_run, tmp_path / "repo")
+    assert planned(root, *TINY) == {}
+    n = settings(cfg)
+    min_poses = 4
+    assert min_poses != cfg["filter"]["min_poses"]
+    change = ("--configfile", overlay(tmp_path / "filter.yaml", {"filter": {"min_poses": min_poses}}))
+    downstream = {"filter_visibility": 1, "decompose": n, "landmarks": n, "metrics": 1,
+                  "report_html": 1, "all": 1}
+    assert planned(root, *change, *TINY) == downstream
+
+    r = cfg["regions"]
+    setting = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
+    before = sha256s(root)
+    run = snakemake(root, "filter", f"{DATA}/landmarks/{setting}.parquet", "--cores", "2", *change,
+                    *TINY)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    after = sha256s(root)
+    assert after.keys() == before.keys()
+    changed = {f for f in before if before[f] != after[f]}
+    assert changed == {"visibility_filtered.parquet", "filter_stats.parquet",
+                       f"regions/{setting}.parquet", f"landmarks/{setting}.parquet"}
+    data = root / DATA
+    for name in ("visibility_filtered.parquet", "filter_stats.parquet"):
+        assert read_provenance(data / name)["params"]["min_poses"] == min_poses
+        was = read_provenance(tiny_run / DATA / name)["params"]["min_poses"]
+        assert was == cfg["filter"]["min_poses"]
+    assert not pq.read_table(data / "filter_stats.parquet").equals(
+        pq.read_table(tiny_run / DATA / "filter_stats.parquet")), "the filter should decide differently"
+    regions = read_provenance(data / "regions" / f"{setting}.parquet")
+    assert regions["inputs"]["visibility"]["sha256"] == checksum(data / "visibility_filtered.parquet")
+    rest = {**downstream, "filter_visibility": 0, "decompose": n - 1, "landmarks": n - 1}
+    assert planned(root, *change, *TINY) == {r: n for r, n in rest.items() if n}
+
+
+def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp_path):
+    """poses.seed reruns the COLMAP and fitting jobs (and the landmark databases, which carry the
+    fitted poses); regions.seed only the decompositions and landmark databases (README). The
+    poses stage is run with the new seed; the landmark databases would follow it."""
+    root = copy_run(tiny_run, tmp_path / "repo")
+    n, after_report = settings(cfg), {"metrics": 1, "report_html": 1, "all": 1}
+    seed = cfg["regions"]["seed"] + 1
+    regions_seed = ("--configfile", overlay(tmp_path / "rs.yaml", {"regions": {"seed": seed}}))
+    assert planned(root, *regions_seed, *TINY) == {"decompose": n, "landmarks": n, **after_report}
+    seed = cfg["poses"]["seed"] + 1
+    poses_seed = ("--configfile", overlay(tmp_path / "ps.yaml", {"poses": {"seed": seed}}))
+    assert planned(root, *poses_seed, *TINY) == {
+        "poses_colmap_database": 1, "poses_ours": 1, "poses_colmap_map": 2, "poses_gather": 1,
+        "landmarks": n, **after_report}
+    before = sha256s(root)
+    run = snakemake(root, "poses", "--cores", "2", *poses_seed, *TINY)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    after = sha256s(root)
+    changed = {f for f in before if before[f] != after[f]}
+    assert changed == {"poses/ours.parquet", "poses/colmap_incremental.parquet",
+                       "poses/colmap_global.parquet", "poses.parquet"}
+    assert read_provenance(root / DATA / "poses/ours.parquet")["params"]["seed"] == seed

@@ -37,7 +37,7 @@ from landmarkdb.artifacts import read_parquet
 from landmarkdb.colmap_check import map_database, metric_poses, write_database
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.image_matching import pair_correspondences
-from landmarkdb.motion import HOMOGRAPHY, estimate_pairs
+from landmarkdb.motion import estimate_pairs
 from landmarkdb.pose_fit import fit_poses
 from landmarkdb.pose_metrics import compare
 from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
@@ -86,9 +86,7 @@ def main() -> None:
     times["ours_pairs"] = time.perf_counter() - start
     rotation = dict(cfg["rotation"])
     heading = rotation.pop("heading_sigma_deg")
-    hyp = dict(a=corr.a[est.pair], b=corr.b[est.pair], pair=est.pair,
-               homography=est.model == HOMOGRAPHY, q_b_from_a=est.q_b_from_a,
-               t_b_from_a=est.t_b_from_a, weight=est.weight[est.pair])
+    hyp = est.hypotheses(corr)
     start = time.perf_counter()
     fit = fit_poses(pose_index, np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
                     camera.fx, hyp, heading_sigma_deg=heading, rotation=rotation,

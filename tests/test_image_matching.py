@@ -8,7 +8,7 @@ from synthetic_views import make_views
 
 from landmarkdb.image_matching import (match_pairs, merge, mutual_ratio_matches,
                                        overlapping_pairs, pair_correspondences)
-from landmarkdb.motion import HOMOGRAPHY, Correspondences, estimate_pairs
+from landmarkdb.motion import Correspondences, estimate_pairs
 from landmarkdb.pose_fit import fit_poses
 from landmarkdb.pose_metrics import compare
 
@@ -120,9 +120,7 @@ def test_descriptor_matches_alone_register_every_image(views):
     est = estimate_pairs(c, views.xy, views.K, method="accurate", threshold_px=1.0,
                          confidence=0.999, max_iters=10000, sigma0_px=0.25,
                          homography_ratio=0.8, threads=2)
-    hyp = dict(a=c.a[est.pair], b=c.b[est.pair], pair=est.pair,
-               homography=est.model == HOMOGRAPHY, q_b_from_a=est.q_b_from_a,
-               t_b_from_a=est.t_b_from_a, weight=est.weight[est.pair])
+    hyp = est.hypotheses(c)
     fit = fit_poses(views.pose_of_image, views.nominal_xy, views.yaw_deg, views.K[0, 0], hyp,
                     heading_sigma_deg=1.5,
                     rotation=dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,

@@ -7,7 +7,7 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
-from landmarkdb.motion import HOMOGRAPHY, class_correspondences, estimate_pairs
+from landmarkdb.motion import class_correspondences, estimate_pairs
 from landmarkdb.pose_fit import fit_poses, heading_prior_pairs, level_world_from_cam
 from landmarkdb.pose_metrics import compare
 
@@ -23,9 +23,7 @@ def views_and_pairs():
     est = estimate_pairs(corr, views.xy, views.K, method="accurate", threshold_px=1.0,
                          confidence=0.999, max_iters=10000, sigma0_px=0.25,
                          homography_ratio=0.8, threads=2)
-    hyp = dict(a=corr.a[est.pair], b=corr.b[est.pair], pair=est.pair,
-               homography=est.model == HOMOGRAPHY, q_b_from_a=est.q_b_from_a,
-               t_b_from_a=est.t_b_from_a, weight=est.weight[est.pair])
+    hyp = est.hypotheses(corr)
     return views, hyp
 
 

@@ -272,6 +272,13 @@ class PairEstimates:
     q_b_from_a: np.ndarray
     t_b_from_a: np.ndarray
 
+    def hypotheses(self, corr: Correspondences) -> dict[str, np.ndarray]:
+        """Per hypothesis a, b (image indices), pair, homography, q_b_from_a, t_b_from_a and its
+        pair's weight: what ``pose_fit.fit_poses`` takes (as ``read_pairs`` gives it)."""
+        return dict(a=corr.a[self.pair], b=corr.b[self.pair], pair=self.pair,
+                    homography=self.model == HOMOGRAPHY, q_b_from_a=self.q_b_from_a,
+                    t_b_from_a=self.t_b_from_a, weight=self.weight[self.pair])
+
 
 def estimate_pairs(corr: Correspondences, xy: list[np.ndarray], K: np.ndarray, *, method: str,
                    threshold_px: float, confidence: float, max_iters: int, sigma0_px: float,

@@ -3,7 +3,7 @@
 from pathlib import Path
 
 from landmarkdb import stage
-from landmarkdb.artifacts import atomic_path, read_parquet, write_text
+from landmarkdb.artifacts import read_parquet
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
 from landmarkdb.report import ReportData, build_report
@@ -26,10 +26,7 @@ def main(snakemake):
         connectivity=snakemake.params.connectivity,
     )
     report = build_report(data)
-    write_text(out.html, report.html)
-    for path in out.figures:
-        with atomic_path(path) as tmp:
-            tmp.write_bytes(report.figures[Path(path).stem])
+    report.write(out.html, out.figures)
     log.info("report: %d figures, %.1f MB of HTML", len(report.figures), len(report.html) / 1e6)
 
 

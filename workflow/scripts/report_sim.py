@@ -3,7 +3,6 @@
 from pathlib import Path
 
 from landmarkdb import stage
-from landmarkdb.artifacts import atomic_path, write_text
 from landmarkdb.logs import log
 from landmarkdb.report.inputs import read_benchmarks, read_json
 from landmarkdb.report.sim import build_sim_report
@@ -13,10 +12,7 @@ def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     report = build_sim_report(read_json(inp.metrics), Path(inp.world).read_bytes(),
                               read_benchmarks(snakemake.params.benchmarks))
-    write_text(out.html, report.html)
-    for path in out.figures:
-        with atomic_path(path) as tmp:
-            tmp.write_bytes(report.figures[Path(path).stem])
+    report.write(out.html, out.figures)
     log.info("simulator report: %d figures, %.1f MB of HTML", len(report.figures), len(report.html) / 1e6)
 
 

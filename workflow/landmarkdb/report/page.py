@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
+from ..artifacts import atomic_path, write_text
 from . import html as h
 from . import sections
 from .data import ReportData
@@ -19,6 +23,13 @@ class Report:
 
     html: str
     figures: dict[str, bytes]
+
+    def write(self, html_path: str | os.PathLike, figure_paths: Iterable[str | os.PathLike]) -> None:
+        """Write the page and each named figure (file stem = figure name), every file atomically."""
+        write_text(html_path, self.html)
+        for path in figure_paths:
+            with atomic_path(path) as tmp:
+                tmp.write_bytes(self.figures[Path(path).stem])
 
 
 def build_report(data: ReportData) -> Report:

@@ -7,8 +7,8 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes_geometry import consistent_classes
-from landmarkdb.classes_tables import (classes_table, feature_image_rows, matches_from_table,
-                                       pose_graph, visibility_table)
+from landmarkdb.classes_tables import (classes_table, feature_image_rows, image_poses,
+                                       matches_from_table, pose_graph, visibility_table)
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
 from landmarkdb.logs import log
@@ -22,7 +22,7 @@ def main(snakemake):
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
     rows = feature_image_rows(features.column("image").to_numpy(zero_copy_only=False), poses,
                               inp.features)
-    feature_pose = np.searchsorted(pose_ids, np.asarray(poses.column("pose"), dtype=np.int64))[rows]
+    feature_pose = image_poses(poses, pose_ids)[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
     classes = equivalence_classes(feature_pose, matches)
     geo = par.geometry

@@ -85,6 +85,9 @@ pose_graph:
   snap_spacing: 0.25          # for a poses.csv without grid_i, grid_j: each pose's x, y is rounded to a grid
                               # of this spacing with origin at the minimum x, y (m); two poses in one
                               # cell stop the run. Ignored when poses.csv gives grid indices.
+  max_grid_offset: 0.5        # when poses.csv gives grid indices: a pose's x, y may lie at most this many grid
+                              # spacings from its cell's nominal position (an affine grid fitted to all
+                              # poses); farther stops the run naming the line. null: no check
 
 # --- Stage "classes": feature equivalence classes (thesis Algorithm 6.3, SPEC §3.8) -------------
 # A pose's image features are the union over its images. Features of poses at most eps hops

@@ -1,17 +1,24 @@
-"""Parquet artifacts with provenance, written atomically.
+"""Parquet artifacts with provenance and a digest of their own content, written atomically.
 
 Every table the pipeline writes carries, in its schema metadata under ``landmarkdb``, the stage
-that produced it, the parameters it used, the SHA-256 of each input and the package versions.
-No timestamps: the same inputs and parameters give byte-identical files.
+that produced it, the parameters it used, the SHA-256 of each input, the package versions and
+``content_sha256``: the SHA-256 of the file's data (every byte before the Parquet footer) and of
+the rest of the record. The footer, which holds the record, is left out, so the digest does not
+depend on itself; the data pages do not depend on the footer, so the same inputs and parameters
+still give byte-identical files (no timestamps anywhere). :func:`read_parquet` and
+:func:`read_provenance` check the digest before anything is used: a table changed after it was
+written stops the reader with a message that names the file and how to make it again.
 """
 
 from __future__ import annotations
 
 import contextlib
 import hashlib
+import io
 import json
 import os
 import platform
+import struct
 import tempfile
 from collections.abc import Iterator, Mapping
 from importlib import metadata
@@ -24,6 +31,7 @@ import pyarrow.parquet as pq
 from .errors import InputError
 
 PROVENANCE_KEY = b"landmarkdb"
+DIGEST_KEY = "content_sha256"
 _PACKAGES = ("landmarkdb", "numpy", "scipy", "opencv-contrib-python-headless", "pycolmap",
              "pyarrow", "networkx", "numba")
 
@@ -54,21 +62,38 @@ def checksum(path: str | os.PathLike) -> str:
     return h.hexdigest()
 
 
+def umask_mode(mode: int = 0o666) -> int:
+    """``mode`` as the process's umask leaves it (what ``open`` would give a new file)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return mode & ~mask
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; move it into place only if the block succeeds."""
+    """Yield a temporary path beside ``path``; move it into place only if the block succeeds.
+
+    The file gets the permissions of the user's umask (``mkstemp`` alone would give 0600). A
+    file system error (full disk, file size limit, read-only or missing folder) becomes an
+    InputError naming ``path``; nothing is left behind.
+    """
     dest = Path(path)
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    tmp_path = None
     try:
+        dest.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+        os.close(fd)
+        tmp_path = Path(tmp)
         yield tmp_path
         with open(tmp_path, "rb+") as fh:
             os.fsync(fh.fileno())
+        os.chmod(tmp_path, umask_mode())
         os.replace(tmp_path, dest)
+    except OSError as exc:  # pyarrow's write errors are OSErrors too
+        raise InputError(dest, f"cannot be written: {exc.strerror or exc}") from None
     finally:
-        tmp_path.unlink(missing_ok=True)
+        if tmp_path is not None:
+            tmp_path.unlink(missing_ok=True)
 
 
 def write_text(path: str | os.PathLike, text: str) -> None:
@@ -97,12 +122,122 @@ def write_parquet(
     record: dict | None = None,
 ) -> None:
     """Write ``table`` atomically with provenance (``record`` if given, else built from the rest)."""
-    prov = record if record is not None else provenance(stage, params, inputs or {})
+    prov = dict(record if record is not None else provenance(stage, params, inputs or {}))
+    prov.pop(DIGEST_KEY, None)  # a record copied from another artifact (features_gather)
+    body = _draft_body_sha256(_with_record(table, prov))
+    prov[DIGEST_KEY] = _digest(body, prov)
+    with atomic_path(path) as tmp:
+        pq.write_table(_with_record(table, prov), tmp, compression="zstd")
+        if _body_sha256(tmp).digest() != body.digest():
+            raise RuntimeError(f"{path}: the Parquet writer gave other data with the digest in place")
+
+
+def _with_record(table: pa.Table, prov: Mapping[str, Any]) -> pa.Table:
     meta = dict(table.schema.metadata or {})
     meta[PROVENANCE_KEY] = json.dumps(prov, sort_keys=True).encode()
-    table = table.replace_schema_metadata(meta)
-    with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
+    return table.replace_schema_metadata(meta)
+
+
+class _HashSink(io.RawIOBase):
+    """A write-only file that only hashes what is written to it."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sha256 = hashlib.sha256()
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, data) -> int:
+        self.sha256.update(data)
+        return len(data)
+
+
+def _draft_body_sha256(table: pa.Table) -> Any:
+    """SHA-256 of the bytes before the footer of ``table`` written as by :func:`write_parquet`:
+    everything the writer has emitted once the table is written and before it closes."""
+    sink = _HashSink()
+    writer = pq.ParquetWriter(sink, table.schema, compression="zstd")
+    try:
+        writer.write_table(table)
+        body = sink.sha256.copy()
+    finally:
+        writer.close()
+    return body
+
+
+def _body_sha256(path: str | os.PathLike) -> Any:
+    """SHA-256 object fed with the bytes of a Parquet file before its footer."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        size = fh.seek(0, os.SEEK_END)
+        if size < 12:
+            raise InputError(path, "not a readable Parquet file (too short)")
+        fh.seek(size - 8)
+        (footer,) = struct.unpack("<I", fh.read(4))
+        left = size - 8 - footer
+        if left < 4:
+            raise InputError(path, "not a readable Parquet file (bad footer length)")
+        fh.seek(0)
+        while left > 0:
+            block = fh.read(min(left, 1 << 20))
+            if not block:
+                raise InputError(path, "not a readable Parquet file (shorter than it says)")
+            h.update(block)
+            left -= len(block)
+    return h
+
+
+def _digest(body_sha256: Any, prov: Mapping[str, Any]) -> str:
+    """The content digest: the data's SHA-256 and the provenance record without the digest."""
+    rest = {k: v for k, v in prov.items() if k != DIGEST_KEY}
+    h = hashlib.sha256(body_sha256.digest())
+    h.update(json.dumps(rest, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def regenerate_hint(path: str | os.PathLike) -> str:
+    """How to make an artifact of the pipeline again (a data/<dataset>/... path)."""
+    parts = Path(path).parts
+    dataset = parts[parts.index("data") + 1] if "data" in parts[:-2] else None
+    config = f" --config dataset={dataset}" if dataset and dataset != "sim" else ""
+    return f"make it again with: snakemake --cores 2 --forcerun {path}{config}"
+
+
+_VERIFIED: dict[tuple[str, int, int], dict | None] = {}
+
+
+def verify(path: str | os.PathLike) -> dict | None:
+    """The provenance record of a Parquet artifact after checking its content digest; None for a
+    table without landmarkdb provenance (made elsewhere: it is taken as it is).
+
+    A record without digest, or a digest that does not match, is an InputError naming the file
+    and how to make it again. Each file is hashed once per process (keyed by size and mtime).
+    """
+    p = Path(path)
+    try:
+        st = p.stat()
+        key = (str(p.resolve()), st.st_size, st.st_mtime_ns)
+        if key in _VERIFIED:
+            return _VERIFIED[key]
+        meta = pq.read_schema(p).metadata or {}
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise InputError(p, f"not a readable Parquet file ({exc})") from None
+    if PROVENANCE_KEY not in meta:
+        _VERIFIED[key] = None
+        return None
+    try:
+        prov = json.loads(meta[PROVENANCE_KEY])
+    except ValueError:
+        raise InputError(p, f"its landmarkdb provenance is not valid JSON; {regenerate_hint(p)}") from None
+    if not isinstance(prov, dict) or DIGEST_KEY not in prov:
+        raise InputError(p, f"its provenance records no content digest (written by an older "
+                            f"landmarkdb, or edited); {regenerate_hint(p)}")
+    if _digest(_body_sha256(p), prov) != prov[DIGEST_KEY]:
+        raise InputError(p, f"was modified after it was written (its content does not match the "
+                            f"digest in its provenance); {regenerate_hint(p)}")
+    _VERIFIED[key] = prov
+    return prov
 
 
 def read_parquet(path: str | os.PathLike, columns: list[str] | None = None,
@@ -116,6 +251,7 @@ def read_parquet(path: str | os.PathLike, columns: list[str] | None = None,
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
+    verify(p)
     try:
         names = pq.read_schema(p).names
     except (pa.ArrowInvalid, OSError) as exc:
@@ -147,8 +283,10 @@ def _cast(table: pa.Table, schema: pa.Schema, source: Path) -> pa.Table:
 
 
 def read_provenance(path: str | os.PathLike) -> dict:
-    """The provenance record of an artifact written by :func:`write_parquet`."""
-    meta = pq.read_schema(path).metadata or {}
-    if PROVENANCE_KEY not in meta:
+    """The provenance record of an artifact written by :func:`write_parquet` (digest checked)."""
+    if not Path(path).is_file():
+        raise InputError(path, "file not found")
+    prov = verify(path)
+    if prov is None:
         raise InputError(path, "has no landmarkdb provenance metadata")
-    return json.loads(meta[PROVENANCE_KEY])
+    return prov

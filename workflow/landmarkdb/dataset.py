@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,7 @@ import pyarrow as pa
 import yaml
 
 from .camera import Camera
-from .errors import InputError
+from .errors import InputError, shown
 from .pose_graph import grid_adjacency, snap_to_grid
 
 POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
@@ -31,6 +33,12 @@ POSES_SCHEMA = pa.schema(
     + [(c, pa.float64()) for c in _FLOAT_COLUMNS]
 )
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
+CAMERA_KEYS = ("model", "width", "height", "fx", "fy", "cx", "cy")
+MAX_IMAGE_SIDE = 100_000  # px: camera.yaml's width and height
+MAX_CAMERA_BYTES = 64 * 1024  # a camera.yaml is a few lines; anything larger is not one
+_MAX_YAML_NODES = 1000
+_INT32 = (-(2**31), 2**31 - 1)
+_LINES_KEY = b"landmarkdb.lines"  # poses table metadata: the poses.csv line of every row
 
 
 def poses_to_csv(table: pa.Table) -> str:
@@ -44,24 +52,57 @@ def poses_to_csv(table: pa.Table) -> str:
     return out.getvalue()
 
 
+def read_text(path: str | os.PathLike) -> str:
+    """A text file as UTF-8 (a byte order mark is dropped); another encoding is an InputError
+    naming the file and the line of the first byte that is not UTF-8."""
+    p = Path(path)
+    data = p.read_bytes()
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise InputError(p, f"line {line}: byte 0x{data[exc.start]:02x} is not UTF-8; save the file as "
+                            "UTF-8 (e.g. iconv -f latin1 -t utf-8)") from None
+
+
+def _csv_rows(p: Path) -> tuple[list[str], list[dict], list[int]]:
+    """Header, rows and each row's line number (blank lines are skipped but counted)."""
+    reader = csv.DictReader(io.StringIO(read_text(p), newline=""))
+    rows, lines = [], []
+    try:
+        header = reader.fieldnames or []
+        for row in reader:
+            rows.append(row)
+            lines.append(reader.line_num)
+    except csv.Error as exc:
+        raise InputError(p, f"line {reader.line_num}: not valid CSV ({shown(str(exc))})") from None
+    return header, rows, lines
+
+
+def line_numbers(table: pa.Table) -> list[int]:
+    """The poses.csv line of every row of a table read by :func:`read_poses` (else row + 2)."""
+    meta = table.schema.metadata or {}
+    if _LINES_KEY in meta:
+        return json.loads(meta[_LINES_KEY])
+    return list(range(2, table.num_rows + 2))
+
+
 def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa.Table:
-    """Read and validate ``poses.csv``; rows keep file order.
+    """Read and validate ``poses.csv`` (UTF-8, with or without BOM); rows keep file order.
 
     Grid indices are optional: without columns grid_i, grid_j (or with both empty in every row)
     each pose's x, y is snapped to a grid of ``snap_spacing`` metres whose origin is the minimum
     x, y (:func:`pose_graph.snap_to_grid`). Two poses snapping to one cell are an InputError.
+    Messages give the line in the file (:func:`line_numbers`).
     """
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
-    with open(p, newline="") as fh:
-        reader = csv.DictReader(fh)
-        header = reader.fieldnames or []
-        missing = [c for c in POSES_COLUMNS if c not in header and c not in GRID_COLUMNS]
-        if missing:
-            raise InputError(p, f"missing column(s) {', '.join(missing)} (need {', '.join(POSES_COLUMNS)}; "
-                                f"{' and '.join(GRID_COLUMNS)} may be left out)")
-        rows = list(reader)
+    header, rows, lines = _csv_rows(p)
+    missing = [c for c in POSES_COLUMNS if c not in header and c not in GRID_COLUMNS]
+    if missing:
+        raise InputError(p, f"missing column(s) {', '.join(missing)} (need {', '.join(POSES_COLUMNS)}; "
+                            f"{' and '.join(GRID_COLUMNS)} may be left out)")
     if not rows:
         raise InputError(p, "no rows: the dataset is empty")
     snapped = not _grid_given(p, header, rows)
@@ -69,30 +110,35 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
         raise InputError(p, "no grid indices (columns grid_i, grid_j): set pose_graph.snap_spacing "
                             "to snap the poses' x, y to a grid")
     data: dict[str, list] = {c: [] for c in POSES_COLUMNS}
-    for n, row in enumerate(rows, start=2):  # line 1 is the header
+    for n, row in zip(lines, rows):
         name = (row["image"] or "").strip()
         if not name:
             raise InputError(p, f"line {n}: column 'image' is empty")
         data["image"].append(name)
         for c in _INT_COLUMNS[:1] if snapped else _INT_COLUMNS:
             try:
-                data[c].append(int(row[c]))
+                v = int(row[c])
             except (TypeError, ValueError):
-                raise InputError(p, f"line {n}: column '{c}' must be an integer, got {row[c]!r}") from None
+                raise InputError(p, f"line {n}: column '{c}' must be an integer, got {shown(row[c])}") from None
+            if not _INT32[0] <= v <= _INT32[1]:
+                raise InputError(p, f"line {n}: column '{c}' = {shown(v)} is out of range "
+                                    f"({_INT32[0]}..{_INT32[1]})")
+            data[c].append(v)
         for c in _FLOAT_COLUMNS:
             try:
                 v = float(row[c])
             except (TypeError, ValueError):
-                raise InputError(p, f"line {n}: column '{c}' must be a number, got {row[c]!r}") from None
+                raise InputError(p, f"line {n}: column '{c}' must be a number, got {shown(row[c])}") from None
             if not math.isfinite(v):
-                raise InputError(p, f"line {n}: column '{c}' is not finite ({row[c]!r})")
+                raise InputError(p, f"line {n}: column '{c}' is not finite ({shown(row[c])})")
             data[c].append(v)
     if snapped:
         pose = np.asarray(data["pose"])
         _, first, index = np.unique(pose, return_index=True, return_inverse=True)
         cells = snap_to_grid(np.c_[data["x"], data["y"]][first], snap_spacing)[index]
         data["grid_i"], data["grid_j"] = cells[:, 0].tolist(), cells[:, 1].tolist()
-    table = pa.table(data, schema=POSES_SCHEMA)
+    schema = POSES_SCHEMA.with_metadata({_LINES_KEY: json.dumps(lines).encode()})
+    table = pa.table(data, schema=schema)
     _check_consistency(p, table, snap_spacing if snapped else None)
     return table
 
@@ -110,18 +156,20 @@ def _grid_given(p: Path, header: list[str], rows: list[dict]) -> bool:
 def has_grid_indices(path: str | os.PathLike) -> bool:
     """``poses.csv`` gives grid indices (so pose_graph.snap_spacing does not apply to it)."""
     p = Path(path)
-    with open(p, newline="") as fh:
-        reader = csv.DictReader(fh)
-        rows = list(reader)
-    return _grid_given(p, reader.fieldnames or [], rows)
+    try:
+        header, rows, _ = _csv_rows(p)
+        return _grid_given(p, header, rows)
+    except (InputError, OSError):
+        return True  # a bad file: the dataset checks of the features stage name the problem
 
 
 def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = None) -> None:
     images = table.column("image").to_pylist()
+    lines = line_numbers(table)
     seen: dict[str, int] = {}
-    for n, name in enumerate(images, start=2):
+    for n, name in zip(lines, images):
         if name in seen:
-            raise InputError(p, f"line {n}: image {name!r} is listed twice (first on line {seen[name]})")
+            raise InputError(p, f"line {n}: image {shown(name)} is listed twice (first on line {seen[name]})")
         seen[name] = n
     pose = np.asarray(table.column("pose"))
     cell = np.c_[table.column("grid_i"), table.column("grid_j"), table.column("x"), table.column("y")]
@@ -131,8 +179,8 @@ def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = No
         key = int(pose[idx])
         if key in first:
             if not np.array_equal(cell[first[key]], cell[idx]):
-                raise InputError(p, f"line {idx + 2}: pose {key} has other grid indices or position "
-                                    f"than on line {first[key] + 2}")
+                raise InputError(p, f"line {lines[idx]}: pose {key} has other grid indices or position "
+                                    f"than on line {lines[first[key]]}")
         else:
             first[key] = idx
     cells = {}
@@ -161,7 +209,7 @@ def check_pose_graph(poses: pa.Table, connectivity: int, source: str | os.PathLi
     alone = np.flatnonzero(degree == 0)
     if len(alone):
         k = int(alone[0])
-        line = int(np.flatnonzero(np.asarray(poses.column("pose")) == up["pose"][k])[0]) + 2
+        line = line_numbers(poses)[int(np.flatnonzero(np.asarray(poses.column("pose")) == up["pose"][k])[0])]
         more = f" (and {len(alone) - 1} more such poses)" if len(alone) > 1 else ""
         raise InputError(source, f"line {line}: pose {up['pose'][k]} at grid cell "
                                  f"({up['grid_i'][k]}, {up['grid_j'][k]}) has no neighbour in the "
@@ -179,33 +227,85 @@ def unique_poses(table: pa.Table) -> dict[str, np.ndarray]:
     }
 
 
+class _CameraLoader(yaml.SafeLoader):
+    """Safe YAML loading for camera.yaml: duplicate keys are errors, and numbers in exponent
+    notation without a dot (``1e+308``, YAML 1.2) are floats, as a user means them."""
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            line = key_node.start_mark.line + 1
+            if key in seen:
+                raise ValueError(f"line {line}: key {shown(key)} is given twice (first on line {seen[key]})")
+            seen[key] = line
+        return super().construct_mapping(node, deep)
+
+
+_CameraLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
+def load_bounded_yaml(path: str | os.PathLike, max_bytes: int, max_nodes: int = _MAX_YAML_NODES):
+    """A small YAML document, loaded safely and bounded: at most ``max_bytes`` and ``max_nodes``
+    tokens, no anchors or aliases (a "billion laughs" document expands them exponentially), no
+    duplicate keys. Any violation is an InputError naming the file (and line)."""
+    p = Path(path)
+    size = p.stat().st_size
+    if size > max_bytes:
+        raise InputError(p, f"is {size} bytes, more than the {max_bytes} a file of its kind may have")
+    text = read_text(p)
+    try:
+        for n, token in enumerate(yaml.scan(text, Loader=yaml.SafeLoader)):
+            if isinstance(token, (yaml.AnchorToken, yaml.AliasToken)):
+                raise InputError(p, f"line {token.start_mark.line + 1}: YAML anchors and aliases "
+                                    "(&name, *name) are not allowed here")
+            if n > max_nodes:
+                raise InputError(p, f"has more than {max_nodes} YAML tokens: not a file of its kind")
+        return yaml.load(text, Loader=_CameraLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        raise InputError(p, f"not valid YAML ({shown(str(exc).splitlines()[0] if str(exc) else exc, 120)})") from None
+    except ValueError as exc:
+        raise InputError(p, str(exc)) from None
+
+
 def read_camera(path: str | os.PathLike) -> Camera:
-    """Read and validate ``camera.yaml`` (model PINHOLE: width, height, fx, fy, cx, cy)."""
+    """Read and validate ``camera.yaml`` (model PINHOLE: width, height, fx, fy, cx, cy; no other
+    key, each once; the principal point inside the image)."""
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
-    try:
-        doc = yaml.safe_load(p.read_text())
-    except yaml.YAMLError as exc:
-        raise InputError(p, f"not valid YAML ({exc})") from None
+    doc = load_bounded_yaml(p, MAX_CAMERA_BYTES)
     if not isinstance(doc, dict):
         raise InputError(p, "must be a mapping with keys model, width, height, fx, fy, cx, cy")
+    unknown = [k for k in doc if k not in CAMERA_KEYS]
+    if unknown:
+        raise InputError(p, f"unknown key(s) {', '.join(shown(k) for k in unknown[:5])} "
+                            f"(allowed: {', '.join(CAMERA_KEYS)})")
     model = doc.get("model", "PINHOLE")
     if model != "PINHOLE":
-        raise InputError(p, f"key 'model': only PINHOLE is supported, got {model!r}")
+        raise InputError(p, f"key 'model': only PINHOLE is supported, got {shown(model)}")
     vals = {}
-    for key in ("width", "height", "fx", "fy", "cx", "cy"):
+    for key in CAMERA_KEYS[1:]:
         if key not in doc or doc[key] is None:
             raise InputError(p, f"key '{key}' is missing")
         v = doc[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise InputError(p, f"key '{key}' must be a number, got {v!r}")
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(p, f"key '{key}' must be a number, got {shown(v)}")
+        if not math.isfinite(v):
+            raise InputError(p, f"key '{key}' must be finite, got {shown(v)}")
         if key in ("width", "height", "fx", "fy") and v <= 0:
-            raise InputError(p, f"key '{key}' must be positive, got {v!r}")
+            raise InputError(p, f"key '{key}' must be positive, got {shown(v)}")
         vals[key] = v
     for key in ("width", "height"):
-        if int(vals[key]) != vals[key]:
-            raise InputError(p, f"key '{key}' must be an integer, got {vals[key]!r}")
+        if int(vals[key]) != vals[key] or vals[key] > MAX_IMAGE_SIDE:
+            raise InputError(p, f"key '{key}' must be an integer up to {MAX_IMAGE_SIDE} px, got "
+                                f"{shown(vals[key])}")
+    for key, side in (("cx", "width"), ("cy", "height")):
+        if not -0.5 <= vals[key] <= vals[side] - 0.5:
+            raise InputError(p, f"key '{key}' must lie inside the image (-0.5 .. {side} - 0.5 = "
+                                f"{vals[side] - 0.5:g} px), got {shown(vals[key])}")
     return Camera(int(vals["width"]), int(vals["height"]), float(vals["fx"]), float(vals["fy"]),
                   float(vals["cx"]), float(vals["cy"]))
 
@@ -232,9 +332,12 @@ def check_images(poses: pa.Table, images_dir: str | os.PathLike, poses_path: str
         raise InputError(d, "images folder not found")
     listed = poses.column("image").to_pylist()
     present = {f.name for f in d.iterdir() if not f.name.startswith(".")}
-    for line, name in enumerate(listed, start=2):
+    for line, name in zip(line_numbers(poses), listed):
         if name not in present:
-            raise InputError(poses_path, f"line {line}: image {name!r} is not in {d}")
+            raise InputError(poses_path, f"line {line}: image {shown(name)} is not in {d}")
+        if not (d / name).exists():
+            raise InputError(d / name, f"is a link to {shown(os.readlink(d / name), 200)}, which does "
+                                       "not exist")
     extra = sorted(present - set(listed))
     if extra:
         raise InputError(d / extra[0], f"is not listed in {poses_path}"
@@ -255,10 +358,13 @@ def probe_image(path: str | os.PathLike, camera: Camera, verify: bool = True) ->
     p = Path(path)
     if p.stat().st_size == 0:
         raise InputError(p, "is empty (0 bytes)")
-    try:
+    limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # opening reads the header only:
+    try:  # the size is checked against camera.yaml (bounded) before anything is decoded
         img = Image.open(p, formats=("PNG", "JPEG"))
-    except (OSError, ValueError, Image.DecompressionBombError):
+    except (OSError, ValueError):
         raise InputError(p, "is not a PNG or JPEG image (unreadable header)") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
     with img:
         if img.size != (camera.width, camera.height):
             raise InputError(p, f"is {img.width}x{img.height} px but camera.yaml says "
@@ -274,15 +380,64 @@ def probe_image(path: str | os.PathLike, camera: Camera, verify: bool = True) ->
             raise InputError(p, "is truncated (no JPEG end-of-image marker)")
 
 
+def check_grid_positions(poses: pa.Table, max_offset: float, source: str | os.PathLike) -> None:
+    """Every pose's x, y lies within ``max_offset`` grid spacings of its cell's nominal position.
+
+    The nominal positions are an affine grid ``o + A (grid_i, grid_j)`` (any origin, spacing and
+    orientation) fitted to the poses in least squares, dropping the worst pose while one is off
+    by more than the bound (so that one wrong pose cannot bend the grid towards it). A pose far
+    from its cell contradicts the grid that the pose graph and the regions use, while its x, y
+    feed the classes' geometry check and the pose fit. Only for grid indices given in poses.csv
+    (snapped ones lie within half a spacing by construction); fewer than 3 poses are not checked.
+    """
+    up = unique_poses(poses)
+    n = len(up["pose"])
+    if n < 3:
+        return
+    ij = np.c_[up["grid_i"], up["grid_j"], np.ones(n)].astype(np.float64)
+    xy = np.c_[up["x"], up["y"]]
+    keep = np.ones(n, dtype=bool)
+    while True:
+        coef = np.linalg.lstsq(ij[keep], xy[keep], rcond=None)[0]  # rows: step along i, along j, origin
+        steps = [s for s, varies in zip(np.linalg.norm(coef[:2], axis=1), np.ptp(ij[keep, :2], axis=0))
+                 if varies]
+        spacing = min(steps) if steps else 0.0
+        if not spacing > 1e-9:
+            raise InputError(source, "the poses' x, y do not change with grid_i, grid_j: give each "
+                                     "pose its position (m), or leave the grid indices out")
+        offset = np.linalg.norm(ij @ coef - xy, axis=1)
+        worst = int(np.argmax(np.where(keep, offset, -1.0)))
+        if offset[worst] <= max_offset * spacing or keep.sum() <= 3:
+            break
+        keep[worst] = False
+    bad = np.flatnonzero(offset > max_offset * spacing)
+    if len(bad):
+        k = int(bad[np.argmax(offset[bad])])
+        nominal = ij[k] @ coef
+        line = line_numbers(poses)[int(np.flatnonzero(np.asarray(poses.column("pose")) == up["pose"][k])[0])]
+        more = f" (and {len(bad) - 1} more such poses)" if len(bad) > 1 else ""
+        raise InputError(source, f"line {line}: pose {up['pose'][k]} at ({up['x'][k]:g}, {up['y'][k]:g}) "
+                                 f"is {offset[k]:.3g} m from the nominal position ({nominal[0]:.3g}, "
+                                 f"{nominal[1]:.3g}) of its grid cell ({up['grid_i'][k]}, "
+                                 f"{up['grid_j'][k]}), more than pose_graph.max_grid_offset = "
+                                 f"{max_offset:g} x the {spacing:.3g} m grid spacing{more}; check its "
+                                 "grid_i, grid_j and x, y")
+
+
 def read_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
                  images_dir: str | os.PathLike, connectivity: int,
-                 snap_spacing: float | None = None) -> tuple[pa.Table, Camera]:
+                 snap_spacing: float | None = None,
+                 max_grid_offset: float | None = None) -> tuple[pa.Table, Camera]:
     """Read and validate a whole dataset before any work: poses.csv, camera.yaml, the pose graph,
-    the images/ folder against poses.csv, and every image's header (:func:`probe_image` without
-    ``verify``: type and size). ``snap_spacing``: as for :func:`read_poses`."""
+    positions against given grid indices (:func:`check_grid_positions`, unless
+    ``max_grid_offset`` is None), the images/ folder against poses.csv, and every image's header
+    (:func:`probe_image` without ``verify``: type and size). ``snap_spacing``: as for
+    :func:`read_poses`."""
     poses = read_poses(poses_path, snap_spacing)
     camera = read_camera(camera_path)
     check_pose_graph(poses, connectivity, poses_path)
+    if max_grid_offset is not None and has_grid_indices(poses_path):
+        check_grid_positions(poses, max_grid_offset, poses_path)
     check_images(poses, images_dir, poses_path)
     for name in poses.column("image").to_pylist():
         probe_image(Path(images_dir) / name, camera, verify=False)

@@ -1,18 +1,63 @@
-"""The edge between a Snakemake ``script:`` and the pure package: logging and clean failures."""
+"""The edge between a Snakemake ``script:`` and the pure package: logging, containment, clean failures.
+
+A stage script reads its inputs with :func:`artifacts.read_parquet` (or ``read_provenance``),
+which verify each artifact's content digest, and writes with :func:`artifacts.write_parquet` /
+``write_text`` / ``atomic_path``, which are atomic, record the digest and honour the umask; then
+``stage.run(snakemake, main)`` is all the rest: every input and output path is checked to stay
+inside the project's folders first, and any user error (bad input, a modified artifact, a file
+system error) ends as one message naming the file, exit status 1, no traceback.
+"""
 
 from __future__ import annotations
 
+import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
+from pathlib import Path
 from typing import Any
 
 from . import logs
 from .errors import InputError
 
+WRITABLE = ("data", "reports")  # the folders of a project that stages write into
+
+
+def contained(path: str | os.PathLike, roots: Iterable[str | os.PathLike], what: str) -> Path:
+    """``path`` resolved (links followed); an InputError unless it lies inside one of ``roots``."""
+    p = Path(path)
+    resolved = p.resolve()
+    allowed = [Path(r).resolve() for r in roots]
+    if not any(resolved == r or r in resolved.parents for r in allowed):
+        names = " or ".join(f"{Path(r)}/" for r in roots)
+        raise InputError(p, f"{what} path resolves to {resolved}, outside {names}")
+    return resolved
+
+
+def check_paths(inputs: Iterable[str], outputs: Iterable[str], root: str | os.PathLike = ".") -> None:
+    """Outputs inside ``root``/data or ``root``/reports, links followed; inputs too, but as
+    written, without ``..`` and without following links (a dataset's images may be links to the
+    photographs: ``colmap_io import --symlink``)."""
+    roots = [Path(root) / name for name in WRITABLE]
+    for path in outputs:
+        contained(path, roots, "output")
+    lexical = [Path(os.path.abspath(r)) for r in roots]
+    for path in inputs:
+        p = Path(path)
+        a = Path(os.path.abspath(p))
+        if ".." in p.parts or not any(r in a.parents for r in lexical):
+            raise InputError(p, f"input path lies outside {' or '.join(f'{r}/' for r in WRITABLE)}")
+
+
+def _paths(files: Any) -> list[str]:
+    out = []
+    for f in files:
+        out += [str(x) for x in f] if isinstance(f, (list, tuple)) else [str(f)]
+    return out
+
 
 def run(snakemake: Any, main: Callable[[Any], None]) -> None:
-    """Run ``main(snakemake)`` with its log set up; an InputError becomes one message and exit 1.
+    """Run ``main(snakemake)`` with its log set up; a user error becomes one message and exit 1.
 
     Snakemake removes the outputs of a failed job, and every writer in this package is atomic, so
     a failure leaves no partial artifact behind.
@@ -20,9 +65,13 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     log = logs.setup(snakemake.log[0] if len(snakemake.log) else None)
     start = time.perf_counter()
     try:
+        check_paths(_paths(snakemake.input), _paths(snakemake.output))
         main(snakemake)
     except InputError as exc:
         log.error("%s", exc)
+        sys.exit(1)
+    except OSError as exc:  # a dangling link, a folder without permission, a full disk
+        log.error("%s: %s", exc.filename or "(file system)", exc.strerror or exc)
         sys.exit(1)
     except Exception:
         log.exception("stage failed")  # the traceback goes to the rule's log as well

@@ -17,7 +17,7 @@ PRESETS = config["render"]["presets"]
 
 
 wildcard_constraints:
-    dataset=r"[A-Za-z0-9_.\-]+",
+    dataset=r"[A-Za-z0-9_][A-Za-z0-9_.\-]*",  # one plain folder name (not . or ..), as in the schema
     chunk=r"\d+",
 
 

@@ -145,8 +145,9 @@ $defs:
 properties:
   dataset:
     type: string
-    pattern: "^[A-Za-z0-9_.-]+$"
-    description: folder under data/ to process
+    pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"
+    maxLength: 100
+    description: folder under data/ to process (one plain folder name, not . or ..)
   render:
     type: object
     additionalProperties: false
@@ -203,6 +204,7 @@ properties:
     properties:
       connectivity: {enum: [4, 8]}
       snap_spacing: {$ref: "#/$defs/positive"}
+      max_grid_offset: {anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]}
   classes:
     type: object
     additionalProperties: false

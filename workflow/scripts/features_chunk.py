@@ -20,7 +20,7 @@ def main(snakemake):
     # shape the features, so it is no param (a param would rerun SIFT whenever it changes).
     graph = snakemake.config["pose_graph"]
     poses, camera = read_dataset(inp.poses, inp.camera, inp.images, int(graph["connectivity"]),
-                                 graph["snap_spacing"])
+                                 graph["snap_spacing"], graph.get("max_grid_offset"))
     names = poses.column("image").to_pylist()
     chunk = int(snakemake.wildcards.chunk)
     members = chunk_members(len(names), int(snakemake.params.chunks), chunk)

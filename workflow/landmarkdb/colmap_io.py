@@ -30,7 +30,7 @@ import os
 import shutil
 import sys
 import tempfile
-from pathlib import Path
+from pathlib import Path, PurePosixPath
 
 import numpy as np
 import pyarrow as pa
@@ -40,10 +40,11 @@ from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from .artifacts import read_parquet, write_text
+from .artifacts import read_parquet, umask_mode, write_text
 from .camera import Camera
+from .colmap_files import check_model_files
 from .dataset import POSES_SCHEMA, camera_to_yaml, poses_to_csv, read_camera
-from .errors import InputError
+from .errors import InputError, shown
 from .features import descriptors
 from .pose_graph import snap_to_grid
 from .poses_tables import CENTRE, QUAT_CFW
@@ -68,6 +69,11 @@ def pinhole_camera(cam: pycolmap.Camera, source: str | os.PathLike) -> Camera:
                                  f"{cam.params_info} = {list(np.asarray(cam.params))}; only PINHOLE "
                                  "(or zero distortion) is supported: undistort the images first "
                                  "(COLMAP image_undistorter)")
+    f = (float(cam.focal_length_x), float(cam.focal_length_y))
+    if not (np.all(np.isfinite(f)) and min(f) > 0 and cam.width > 0 and cam.height > 0):
+        raise InputError(source, f"camera {cam.camera_id}: focal length {f[0]:g}, {f[1]:g} px and size "
+                                 f"{cam.width}x{cam.height} must be positive (a cut or damaged "
+                                 "cameras file?)")
     return Camera(int(cam.width), int(cam.height), float(cam.focal_length_x),
                   float(cam.focal_length_y), float(cam.principal_point_x) - _PIXEL_SHIFT,
                   float(cam.principal_point_y) - _PIXEL_SHIFT)
@@ -176,11 +182,29 @@ def _read_model(model_dir: str | os.PathLike) -> pycolmap.Reconstruction:
     path = Path(model_dir)
     if not path.is_dir():
         raise InputError(path, "COLMAP model folder not found")
+    check_model_files(path)  # pycolmap trusts record counts: a cut file crashes or hangs it
     try:
         return pycolmap.Reconstruction(path)
-    except (RuntimeError, ValueError) as exc:
+    except (RuntimeError, ValueError, IndexError, KeyError) as exc:
         raise InputError(path, f"not a readable COLMAP model (cameras, images, points3D as .bin or "
                                f".txt): {exc}") from None
+
+
+def image_source(images_dir: str | os.PathLike, name: str, source: str) -> Path:
+    """The file of a model's image name: a relative path inside ``images_dir`` (no absolute
+    path, no ``..``, no link that leads out of it), else an InputError naming the value."""
+    rel = PurePosixPath(name)
+    if not name or rel.is_absolute() or ".." in rel.parts or "\\" in name:
+        raise InputError(source, f"image name {shown(name)} must be a relative path inside the image "
+                                 "folder (no absolute path, no '..')")
+    folder = Path(images_dir).resolve()
+    path = Path(images_dir) / rel
+    if not path.is_file():
+        raise InputError(path, "image of the model not found")
+    if folder not in path.resolve().parents:
+        raise InputError(path, f"image {shown(name)} is a link that leads out of {images_dir} (to "
+                               f"{shown(str(path.resolve()), 200)})")
+    return path
 
 
 def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
@@ -208,10 +232,7 @@ def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
     names = [im.name.replace("/", "_") for im in images]
     if len(set(names)) < len(names):
         raise InputError(src, "image names collide once their folders are flattened")
-    sources = [Path(images_dir) / im.name for im in images]
-    for s in sources:
-        if not s.is_file():
-            raise InputError(s, "image of the model not found")
+    sources = [image_source(images_dir, im.name, src) for im in images]
     centres = np.array([im.projection_center() for im in images]) * scale
     viewing = np.array([im.viewing_direction() for im in images])
     camera_up = np.array([-im.cam_from_world().rotation.matrix()[1] for im in images])
@@ -220,17 +241,29 @@ def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
     radius = spacing / 2 if merge_radius is None else merge_radius
     poses = poses_from_model(names, xy, yaw, spacing, radius, src, align)
     out = Path(dataset_dir)
-    if (out / "images").exists() or (out / "poses.csv").exists():
-        raise InputError(out, "already holds a dataset (images/ or poses.csv); choose a new folder")
-    (out / "images").mkdir(parents=True)
-    for s, name in zip(sources, names):
-        dest = out / "images" / name
-        if symlink:
-            dest.symlink_to(s.resolve())
-        else:
-            shutil.copy2(s, dest)
-    write_text(out / "camera.yaml", camera_to_yaml(camera))
-    write_text(out / "poses.csv", poses_to_csv(poses))
+    if any((out / f).exists() or (out / f).is_symlink() for f in ("images", "poses.csv", "camera.yaml")):
+        raise InputError(out, "already holds a dataset (images/, poses.csv or camera.yaml); choose a "
+                              "new folder")
+    created = not out.exists()
+    try:  # built in a hidden folder inside it and moved into place: a failure leaves nothing
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(prefix=f".{out.name}.", dir=out) as tmp:
+            (Path(tmp) / "images").mkdir()
+            for s, name in zip(sources, names):
+                dest = Path(tmp) / "images" / name
+                if symlink:
+                    dest.symlink_to(s.resolve())
+                else:
+                    shutil.copy2(s, dest)
+            os.chmod(Path(tmp) / "images", umask_mode(0o777))
+            write_text(Path(tmp) / "camera.yaml", camera_to_yaml(camera))
+            write_text(Path(tmp) / "poses.csv", poses_to_csv(poses))
+            for f in ("images", "camera.yaml", "poses.csv"):
+                os.replace(Path(tmp) / f, out / f)
+    except OSError as exc:
+        if created:
+            shutil.rmtree(out, ignore_errors=True)
+        raise InputError(exc.filename or out, f"cannot be written: {exc.strerror or exc}") from None
     return poses
 
 
@@ -359,6 +392,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{args.out_dir}: database.db and sparse/0 with {rec.num_reg_images()} posed images")
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a file system error: folder without permission, full disk
+        print(f"error: {exc.filename or args.command}: {exc.strerror or exc}", file=sys.stderr)
         return 1
     return 0
 

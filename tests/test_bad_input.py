@@ -182,6 +182,83 @@ def short_descriptors(t: pa.Table) -> pa.Table:
     return t.set_column(t.column_names.index("descriptor"), "descriptor", col)
 
 
+# --- hardening (issue 11): encodings, bounded parsing, contradictions, links, tampering ---------
+def latin1_poses(d: Path) -> None:
+    p = d / "poses.csv"
+    lines = p.read_text().splitlines()
+    lines[3] = lines[3].replace(".png", "_caf\u00e9.png", 1)
+    p.write_bytes(("\n".join(lines) + "\n").encode("latin-1"))
+
+
+def bom_and_blank_lines(d: Path) -> None:
+    """A UTF-8 BOM, two blank lines after line 3, and a bad value on (what is then) line 8."""
+    lines = (d / "poses.csv").read_text().splitlines()
+    cells = lines[5].split(",")
+    cells[4] = "two"
+    lines[5] = ",".join(cells)
+    lines[3:3] = ["", ""]
+    (d / "poses.csv").write_bytes(b"\xef\xbb\xbf" + ("\n".join(lines) + "\n").encode())
+
+
+def camera_text(text: str) -> Callable[[Path], None]:
+    def damage(d: Path) -> None:
+        (d / "camera.yaml").write_text(text)
+    return damage
+
+
+GOOD_CAMERA = "model: PINHOLE\nwidth: 320\nheight: 240\nfx: 277.1\nfy: 277.1\ncx: 159.5\ncy: 119.5\n"
+BILLION_LAUGHS = ('a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]\n'
+                  + "".join(f"{c}: &{c} [{','.join(['*' + p] * 9)}]\n"
+                            for p, c in zip("abcdefgh", "bcdefghi")))
+
+
+def huge_png(d: Path) -> None:
+    """A PNG header that says 40000 x 40000 px (no image data needed to say so)."""
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    ihdr = struct.pack(">IIBBBBB", 40000, 40000, 8, 0, 0, 0, 0)
+    (d / "images" / "p0004_h000.png").write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr)
+                                                 + chunk(b"IEND", b""))
+
+
+def dangling_link(d: Path) -> None:
+    p = d / "images" / "p0008_h090.png"
+    p.unlink()
+    p.symlink_to(d / "nowhere.png")
+
+
+def moved_pose(d: Path) -> None:
+    """Pose 11 (lines 46-49, grid cell (3, 2)) typed 3 m away from its cell."""
+    def edit(lines):
+        for n in range(45, 49):
+            cells = lines[n].split(",")
+            cells[4] = str(float(cells[4]) + 3.0)
+            lines[n] = ",".join(cells)
+    edit_lines(d / "poses.csv", edit)
+
+
+def output_link_out(d: Path) -> None:
+    """data/<case>/features is a link to a folder outside the project."""
+    (d / "features").symlink_to(d.parents[1] / "outside")
+
+
+def tampered_features(d: Path) -> None:
+    """A features.parquet of the pipeline's own (with provenance and digest), half its rows
+    deleted afterwards with the metadata kept."""
+    from landmarkdb.artifacts import write_parquet
+
+    p = d / "features.parquet"
+    place_upstream(d, {"features.parquet": user_features(d)})
+    mtime = p.stat().st_mtime
+    write_parquet(user_features(d), p, stage="features", params={}, inputs={})
+    table = pq.read_table(p)
+    pq.write_table(table.slice(0, table.num_rows // 2), p)  # schema metadata (provenance) kept
+    os.utime(p, (mtime, mtime))
+
+
 CASES = {
     "truncated-image": Case(cut_image, "features.parquet",
                             ("images/p0005_h090.png: is truncated or corrupt",)),
@@ -237,6 +314,46 @@ CASES = {
                                     "visibility_filtered.parquet",
                                     ("visibility.parquet: column 'pose' holds ids that are not in "
                                      "poses.csv",), FILTER_OUT),
+    # hardening (issue 11)
+    "latin1-poses": Case(latin1_poses, "features.parquet",
+                         ("poses.csv: line 4: byte 0xe9 is not UTF-8; save the file as UTF-8",)),
+    "bom-and-blank-lines": Case(bom_and_blank_lines, "features.parquet",
+                                ("poses.csv: line 8: column 'x' must be a number, got 'two'",)),
+    "pose-id-out-of-range": Case(set_field(9, 1, str(2**70)), "features.parquet",
+                                 ("poses.csv: line 9: column 'pose' = 1180591620717411303424 is out of "
+                                  "range (-2147483648..2147483647)",)),
+    "unbounded-value": Case(set_field(5, 4, "9" * 100_000 + "x"), "features.parquet",
+                            ("poses.csv: line 5: column 'x' must be a number, got '99999",
+                             "... (100003 characters)")),
+    "pose-far-from-its-cell": Case(moved_pose, "features.parquet",
+                                   ("poses.csv: line 46: pose 11 at (5.75, 2) is 3 m from the nominal "
+                                    "position (2.75, 2) of its grid cell (3, 2), more than "
+                                    "pose_graph.max_grid_offset = 0.5 x the 0.25 m grid spacing",)),
+    "camera-billion-laughs": Case(camera_text(BILLION_LAUGHS), "features.parquet",
+                                  ("camera.yaml: line 1: YAML anchors and aliases (&name, *name) are not "
+                                   "allowed here",)),
+    "camera-duplicate-key": Case(camera_text(GOOD_CAMERA + "fx: 300\n"), "features.parquet",
+                                 ("camera.yaml: line 8: key 'fx' is given twice (first on line 4)",)),
+    "camera-unknown-key": Case(camera_text(GOOD_CAMERA + "k1: 0.1\n"), "features.parquet",
+                               ("camera.yaml: unknown key(s) 'k1' (allowed: model, width, height, fx, "
+                                "fy, cx, cy)",)),
+    "camera-huge-principal-point": Case(camera_text(GOOD_CAMERA.replace("cx: 159.5", "cx: 1e+308")),
+                                        "features.parquet",
+                                        ("camera.yaml: key 'cx' must lie inside the image (-0.5 .. width "
+                                         "- 0.5 = 319.5 px), got 1e+308",)),
+    "huge-png": Case(huge_png, "features.parquet",
+                     ("images/p0004_h000.png: is 40000x40000 px but camera.yaml says 320x240",)),
+    "dangling-image-link": Case(dangling_link, "features.parquet",
+                                ("images/p0008_h090.png: is a link to", "nowhere.png', which does not "
+                                 "exist")),
+    "output-link-out": Case(output_link_out, "features.parquet",
+                            ("features/chunk_0.parquet: output path resolves to", "/outside/chunk_0.parquet, "
+                             "outside data/ or reports/"), ["features.parquet"]),
+    "tampered-features": Case(tampered_features, "classes.parquet",
+                              ("features.parquet: was modified after it was written (its content does "
+                               "not match the digest in its provenance); make it again with: snakemake "
+                               "--cores 2 --forcerun data/tampered-features/features.parquet --config "
+                               "dataset=tampered-features",), CLASSES_OUT),
 }
 
 
@@ -250,6 +367,7 @@ def repo(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def bad_run(repo, tiny_dataset):
     """All dataset and artifact cases in one run; returns (CompletedProcess, {case: failed logs})."""
+    (repo / "outside").mkdir()  # no stage may write here
     for name, case in CASES.items():
         case.damage(user_dataset(tiny_dataset, repo / "data" / name))
     targets = [f"data/{name}/{case.target}" for name, case in CASES.items()]
@@ -280,6 +398,7 @@ def test_bad_input_stops_with_a_message(bad_run, repo, name):
         assert errors[0].split(" ERROR ", 1)[1] in run.stderr  # also on the terminal
     for rel in case.absent:
         assert not (repo / "data" / name / rel).exists(), rel
+    assert not list((repo / "outside").iterdir()), "a stage wrote outside data/ and reports/"
     leftovers = [p.name for p in (repo / "data" / name).rglob("*.tmp")]
     assert not leftovers, leftovers  # no half-written file of an atomic writer
 

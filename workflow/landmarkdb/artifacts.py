@@ -18,6 +18,7 @@ import io
 import json
 import os
 import platform
+import re
 import struct
 import tempfile
 from collections.abc import Iterator, Mapping
@@ -69,6 +70,12 @@ def umask_mode(mode: int = 0o666) -> int:
     return mode & ~mask
 
 
+def os_reason(exc: OSError) -> str:
+    """The system's words for a file system error (also for pyarrow's, which wrap an errno)."""
+    found = re.search(r"\[errno (\d+)\]", str(exc))
+    return os.strerror(int(found[1])) if found else exc.strerror or str(exc)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; move it into place only if the block succeeds.
@@ -80,6 +87,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     dest = Path(path)
     tmp_path = None
     try:
+        if dest.parent.exists() and not dest.parent.is_dir():
+            raise InputError(dest, f"cannot be written: {dest.parent} is not a folder")
         dest.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
         os.close(fd)
@@ -90,7 +99,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         os.chmod(tmp_path, umask_mode())
         os.replace(tmp_path, dest)
     except OSError as exc:  # pyarrow's write errors are OSErrors too
-        raise InputError(dest, f"cannot be written: {exc.strerror or exc}") from None
+        raise InputError(dest, f"cannot be written: {os_reason(exc)}") from None
     finally:
         if tmp_path is not None:
             tmp_path.unlink(missing_ok=True)

@@ -195,7 +195,7 @@ def image_source(images_dir: str | os.PathLike, name: str, source: str) -> Path:
     path, no ``..``, no link that leads out of it), else an InputError naming the value."""
     rel = PurePosixPath(name)
     if not name or rel.is_absolute() or ".." in rel.parts or "\\" in name:
-        raise InputError(source, f"image name {shown(name)} must be a relative path inside the image "
+        raise InputError(source, f"image name {shown(name, 300)} must be a relative path inside the image "
                                  "folder (no absolute path, no '..')")
     folder = Path(images_dir).resolve()
     path = Path(images_dir) / rel

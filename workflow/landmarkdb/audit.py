@@ -1,0 +1,145 @@
+"""Audit a dataset's artifacts: are they what the pipeline made, from what is there now?
+
+For every artifact of ``data/<dataset>/`` (and ``reports/<dataset>/``) one line:
+
+- ``modified``: a Parquet file whose content does not match the digest in its provenance (or
+  that has no provenance at all);
+- ``missing``: the workflow for this dataset would make it, and it is not there;
+- ``stale``: an input recorded in its provenance is gone or has another checksum now, an input
+  of it is itself modified or stale, or Snakemake would rerun it (parameters in ``config.yaml``,
+  the rule's code or its input files changed since it was made: ``snakemake --summary``);
+- ``ok``: none of these.
+
+Run from anywhere as ``python -m landmarkdb.audit data/<dataset>``: the project is the folder
+above ``data/``, and ``config.yaml`` there is the configuration checked against (``--config``
+adds overlays as ``--configfile`` does). Exit status 0 only if every line says ok.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .artifacts import checksum, verify
+from .errors import InputError
+
+RANK = {"ok": 0, "stale": 1, "missing": 2, "modified": 3}
+_SNAKEMAKE_OK = {"ok", "removed temp file", "protected output"}  # summary states that need no rerun
+
+
+@dataclass
+class Entry:
+    status: str = "ok"
+    reasons: list[str] = field(default_factory=list)
+    inputs: list[str] = field(default_factory=list)  # recorded inputs, relative to the project
+
+    def mark(self, status: str, reason: str) -> None:
+        if RANK[status] > RANK[self.status]:
+            self.status = status
+        self.reasons.append(reason)
+
+
+def _relative(path: Path, root: Path) -> str:
+    try:
+        return path.resolve().relative_to(root).as_posix()
+    except ValueError:
+        return str(path)
+
+
+def snakemake_summary(root: Path, dataset: str, overlays: list[str]) -> dict[str, str]:
+    """Output file -> Snakemake's status for it (``snakemake --summary``) in project ``root``."""
+    exe = Path(sys.executable).with_name("snakemake")
+    args = [str(exe), "--summary", "--cores", "1", "--config", f"dataset={dataset}"]
+    for o in overlays:
+        args += ["--configfile", o]
+    run = subprocess.run(args, cwd=root, capture_output=True, text=True, timeout=600)
+    if run.returncode != 0:
+        last = (run.stderr.strip().splitlines() or ["(no message)"])[-1]
+        raise InputError(root / "Snakefile", f"snakemake --summary failed: {last}")
+    lines = [line for line in run.stdout.splitlines() if "\t" in line]
+    rows = list(csv.DictReader(lines, delimiter="\t"))
+    return {r["output_file"]: r["status"] for r in rows if r.get("output_file")}
+
+
+def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[str, Entry]:
+    """Status of every artifact of a dataset folder, keyed by path relative to the project."""
+    ds = Path(dataset_dir).resolve()
+    if not ds.is_dir():
+        raise InputError(dataset_dir, "dataset folder not found")
+    root, name = ds.parent.parent, ds.name
+    if ds.parent.name != "data" or not (root / "Snakefile").is_file():
+        raise InputError(dataset_dir, "not a dataset folder data/<dataset>/ of a landmarkdb project")
+    entries: dict[str, Entry] = {}
+    scope = (f"data/{name}/", f"reports/{name}/")
+    for path, state in snakemake_summary(root, name, overlays or []).items():
+        if not path.startswith(scope) or state == "removed temp file":
+            continue
+        e = entries.setdefault(path, Entry())
+        if state == "missing":
+            e.mark("missing", "not made yet")
+        elif state not in _SNAKEMAKE_OK:
+            e.mark("stale", f"snakemake: {state}")
+    for f in sorted(ds.rglob("*.parquet")):
+        rel = _relative(f, root)
+        if any(part.startswith(".") for part in f.relative_to(ds).parts):
+            continue
+        e = entries.setdefault(rel, Entry())
+        try:
+            prov = verify(f)
+        except InputError as exc:
+            e.mark("modified", str(exc).split(": ", 1)[1].split(";")[0])
+            continue
+        if prov is None:
+            e.mark("modified", "no landmarkdb provenance (made elsewhere, or its metadata was removed)")
+            continue
+        for key, rec in sorted(prov.get("inputs", {}).items()):
+            p = Path(rec["path"])
+            p = p if p.is_absolute() else root / p
+            e.inputs.append(_relative(p, root))
+            if not p.exists():
+                e.mark("stale", f"input {key} ({rec['path']}) is gone")
+            elif checksum(p) != rec["sha256"]:
+                e.mark("stale", f"input {key} ({rec['path']}) changed since it was made")
+    _propagate(entries)
+    return entries
+
+
+def _propagate(entries: dict[str, Entry]) -> None:
+    """An artifact made from a modified or stale one is stale too (to a fixed point)."""
+    changed = True
+    while changed:
+        changed = False
+        for path, e in entries.items():
+            for inp in e.inputs:
+                up = entries.get(inp)
+                if up is not None and up.status in ("modified", "stale") and e.status == "ok":
+                    e.mark("stale", f"made from {inp}, which is {up.status}")
+                    changed = True
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m landmarkdb.audit", description=__doc__.split("\n")[0])
+    ap.add_argument("dataset_dir", help="a dataset folder of a project, e.g. data/room")
+    ap.add_argument("--configfile", action="append", default=[],
+                    help="config overlays the run used (as snakemake --configfile), relative to the project")
+    args = ap.parse_args(argv)
+    try:
+        entries = audit(args.dataset_dir, args.configfile)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    width = max((len(p) for p in entries), default=0)
+    for path in sorted(entries):
+        e = entries[path]
+        print(f"{e.status:<8} {path:<{width}}  {'; '.join(dict.fromkeys(e.reasons))}".rstrip())
+    bad = {s: sum(e.status == s for e in entries.values()) for s in RANK if s != "ok"}
+    print(f"{len(entries)} artifacts: " + (", ".join(f"{n} {s}" for s, n in bad.items() if n) or "all ok"))
+    return 1 if any(bad.values()) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

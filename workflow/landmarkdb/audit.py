@@ -6,8 +6,9 @@ For every artifact of ``data/<dataset>/`` (and ``reports/<dataset>/``) one line:
   that has no provenance at all);
 - ``missing``: the workflow for this dataset would make it, and it is not there;
 - ``stale``: an input recorded in its provenance is gone or has another checksum now, an input
-  of it is itself modified or stale, or Snakemake would rerun it (parameters in ``config.yaml``,
-  the rule's code or its input files changed since it was made: ``snakemake --summary``);
+  of it (recorded, or of its rule) is itself modified or stale, or Snakemake would rerun it
+  (parameters in ``config.yaml``, the rule's code or its input files changed since it was made:
+  ``snakemake --detailed-summary``);
 - ``ok``: none of these.
 
 Run from anywhere as ``python -m landmarkdb.audit data/<dataset>``: the project is the folder
@@ -50,10 +51,11 @@ def _relative(path: Path, root: Path) -> str:
         return str(path)
 
 
-def snakemake_summary(root: Path, dataset: str, overlays: list[str]) -> dict[str, str]:
-    """Output file -> Snakemake's status for it (``snakemake --summary``) in project ``root``."""
+def snakemake_summary(root: Path, dataset: str, overlays: list[str]) -> dict[str, tuple[str, list[str]]]:
+    """Output file -> (Snakemake's status for it, its input files) in project ``root``
+    (``snakemake --detailed-summary``)."""
     exe = Path(sys.executable).with_name("snakemake")
-    args = [str(exe), "--summary", "--cores", "1", "--config", f"dataset={dataset}"]
+    args = [str(exe), "--detailed-summary", "--cores", "1", "--config", f"dataset={dataset}"]
     for o in overlays:
         args += ["--configfile", o]
     run = subprocess.run(args, cwd=root, capture_output=True, text=True, timeout=600)
@@ -62,7 +64,9 @@ def snakemake_summary(root: Path, dataset: str, overlays: list[str]) -> dict[str
         raise InputError(root / "Snakefile", f"snakemake --summary failed: {last}")
     lines = [line for line in run.stdout.splitlines() if "\t" in line]
     rows = list(csv.DictReader(lines, delimiter="\t"))
-    return {r["output_file"]: r["status"] for r in rows if r.get("output_file")}
+    return {r["output_file"]: (r["status"], [f for f in (r.get("input-file(s)") or "").split(",")
+                                             if f and f != "-"])
+            for r in rows if r.get("output_file")}
 
 
 def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[str, Entry]:
@@ -75,10 +79,11 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
         raise InputError(dataset_dir, "not a dataset folder data/<dataset>/ of a landmarkdb project")
     entries: dict[str, Entry] = {}
     scope = (f"data/{name}/", f"reports/{name}/")
-    for path, state in snakemake_summary(root, name, overlays or []).items():
+    for path, (state, inputs) in snakemake_summary(root, name, overlays or []).items():
         if not path.startswith(scope) or state == "removed temp file":
             continue
         e = entries.setdefault(path, Entry())
+        e.inputs += inputs
         if state == "missing":
             e.mark("missing", "not made yet")
         elif state not in _SNAKEMAKE_OK:

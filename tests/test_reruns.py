@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from landmarkdb.artifacts import checksum, read_provenance
+from landmarkdb.artifacts import DIGEST_KEY, checksum, read_provenance
 
 DATA = "data/room-tiny"
 TINY = ("--config", "dataset=room-tiny")
@@ -191,13 +191,25 @@ def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):
     bytes for every Parquet file of every stage, and for the COLMAP database and models."""
     root, _ = interrupted_run
     ours, theirs = sha256s(tiny_run), sha256s(root)
-    stages = {read_provenance(tiny_run / DATA / f)["stage"] for f in ours}
+    records = {f: read_provenance(tiny_run / DATA / f) for f in ours}  # each digest checked
+    assert all(rec[DIGEST_KEY] for rec in records.values())
+    stages = {rec["stage"] for rec in records.values()}
     assert {"render", "features", "classes", "poses", "filter", "regions", "landmarks"} <= stages
     assert ours.keys() == theirs.keys()
     differ = [f for f in ours if ours[f] != theirs[f]]
     assert differ == [], f"not byte-identical: {differ}"
     colmap = sha256s(tiny_run, "colmap/**/*")
     assert colmap and colmap == sha256s(root, "colmap/**/*")
+
+
+def test_resumed_run_passes_the_audit(interrupted_run):
+    """Every artifact of the twice interrupted and resumed run matches its digest, its recorded
+    inputs and config.yaml (python -m landmarkdb.audit)."""
+    root, _ = interrupted_run
+    run = subprocess.run([sys.executable, "-m", "landmarkdb.audit", DATA], cwd=root, env=env(root),
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    assert run.stdout.rstrip().endswith("all ok")
 
 
 def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cfg, tmp_path):

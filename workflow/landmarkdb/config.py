@@ -24,7 +24,12 @@ def schema_errors(config: dict, schema_path: str | os.PathLike) -> list[str]:
         schema = yaml.safe_load(fh)
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
-    return [f"{_key(e.absolute_path)}: {e.message}" for e in errors]
+    return [f"{_key(e.absolute_path)}: {_capped(e.message)}" for e in errors]
+
+
+def _capped(message: str, limit: int = 300) -> str:
+    """A schema message cut to ``limit`` characters (it repeats the offending value in full)."""
+    return message if len(message) <= limit else f"{message[:limit]}... ({len(message)} characters)"
 
 
 def check_preset(name: str, preset: dict) -> list[str]:

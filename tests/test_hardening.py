@@ -21,12 +21,14 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
+import pycolmap
 import pytest
 import yaml
 
 from conftest import copy_workflow, snakemake
 from landmarkdb import colmap_io
 from landmarkdb.artifacts import read_parquet, read_provenance, verify, write_parquet
+from landmarkdb.colmap_files import check_model_files
 from landmarkdb.dataset import POSES_SCHEMA, check_grid_positions
 from landmarkdb.errors import InputError
 from test_colmap_io import SPACING, pinhole, synthetic_model
@@ -154,6 +156,31 @@ def test_cut_colmap_models_are_refused_within_seconds(tmp_path, capsys, text):
     assert import_cli(capsys, model, images, tmp_path / "out")[0] == 0  # the uncut model imports
 
 
+@pytest.mark.parametrize("text", [False, True])
+def test_colmap_model_checks_accept_a_two_camera_rig(tmp_path, text):
+    """The rig layout (a second sensor with its pose) as pycolmap writes it passes the checks."""
+    rec = pycolmap.Reconstruction()
+    cams = [pinhole(params=(300.0, 300.0, 160.0, 120.0)) for _ in range(2)]
+    cams[1].camera_id = 2
+    for cam in cams:
+        rec.add_camera(cam)
+    rig = pycolmap.Rig(rig_id=1)
+    rig.add_ref_sensor(cams[0].sensor_id)
+    rig.add_sensor(cams[1].sensor_id, pycolmap.Rigid3d(pycolmap.Rotation3d(), np.array([0.1, 0.0, 0.0])))
+    rec.add_rig(rig)
+    frame = pycolmap.Frame(frame_id=1, rig_id=1)
+    for cam in cams:
+        frame.add_data_id(pycolmap.data_t(cam.sensor_id, cam.camera_id))
+    frame.rig_from_world = pycolmap.Rigid3d()
+    rec.add_frame(frame)
+    for cam in cams:
+        rec.add_image(pycolmap.Image(name=f"{cam.camera_id}.png", camera_id=cam.camera_id,
+                                     image_id=cam.camera_id, frame_id=1))
+    (rec.write_text if text else rec.write)(tmp_path)
+    check_model_files(tmp_path)
+    assert pycolmap.Reconstruction(tmp_path).num_images() == 2
+
+
 def test_colmap_camera_without_focal_length_is_refused(tmp_path, capsys):
     model, images, _ = synthetic_model(tmp_path, camera=pinhole(params=(0.0, 0.0, 160.5, 120.5)))
     code, err = import_cli(capsys, model, images, tmp_path / "out")
@@ -277,7 +304,7 @@ def test_audit_finds_a_changed_parameter(audited):
     stale = {p for p, s in status.items() if s == "stale"}
     assert {"data/room-tiny/visibility_filtered.parquet", "data/room-tiny/filter_stats.parquet"} <= stale, out
     assert any(p.startswith("data/room-tiny/regions/") for p in stale), out  # made from a stale input
-    assert status["data/room-tiny/features.parquet"] == "ok" and status["data/room-tiny/classes.parquet"] == "ok"
+    assert status["data/room-tiny/features.parquet"] == status["data/room-tiny/classes.parquet"] == "ok"
 
 
 @pytest.mark.slow
@@ -289,7 +316,7 @@ def test_audit_finds_a_tampered_intermediate_and_what_depends_on_it(audited):
     stale = {p for p, s in status.items() if s == "stale"}
     assert {"data/room-tiny/pairs.parquet", "data/room-tiny/poses.parquet"} <= stale, out
     assert any(p.startswith("data/room-tiny/landmarks/") for p in stale), out
-    assert status["data/room-tiny/features.parquet"] == "ok" and status["data/room-tiny/visibility.parquet"] == "ok"
+    assert status["data/room-tiny/features.parquet"] == status["data/room-tiny/visibility.parquet"] == "ok"
     rerun = seen["rerun"]  # the next run stops at the first reader of the tampered file
     out = rerun.stdout + rerun.stderr
     assert rerun.returncode != 0

@@ -10,9 +10,12 @@ and tracks known images. Any problem is an InputError naming the file and the re
 Binary layouts (little endian), as COLMAP 3.12 / pycolmap 4 write them:
 
 - cameras: u64 n; per camera u32 id, i32 model, u64 width, u64 height, f64 params[model]
-- images: u64 n; per image u32 id, f64 q[4], f64 t[3], u32 camera_id, name\\0, u64 m, m x (f64 x, f64 y, u64 point3D_id)
-- points3D: u64 n; per point u64 id, f64 xyz[3], u8 rgb[3], f64 error, u64 m, m x (u32 image_id, u32 point2D_idx)
-- rigs: u64 n; per rig u32 id, u32 sensors, [i32 type, u32 id], (sensors - 1) x (i32 type, u32 id, u8 has_pose, [f64 pose[7]])
+- images: u64 n; per image u32 id, f64 q[4], f64 t[3], u32 camera_id, name\\0, u64 m,
+  m x (f64 x, f64 y, u64 point3D_id)
+- points3D: u64 n; per point u64 id, f64 xyz[3], u8 rgb[3], f64 error, u64 m,
+  m x (u32 image_id, u32 point2D_idx)
+- rigs: u64 n; per rig u32 id, u32 sensors, [i32 type, u32 id],
+  (sensors - 1) x (i32 type, u32 id, u8 has_pose, [f64 pose[7]])
 - frames: u64 n; per frame u32 id, u32 rig_id, f64 pose[7], u32 m, m x (i32 type, u32 sensor_id, u64 data_id)
 """
 
@@ -34,7 +37,8 @@ _CAMERA = pycolmap.SensorType.CAMERA.value
 def num_params(model: str | int) -> int | None:
     """Number of intrinsic parameters of a COLMAP camera model (by name or id); None if unknown."""
     try:
-        mid = pycolmap.CameraModelId.__members__[model] if isinstance(model, str) else pycolmap.CameraModelId(model)
+        ids = pycolmap.CameraModelId
+        mid = ids.__members__[model] if isinstance(model, str) else ids(model)
         if mid.name == "INVALID":
             return None
         return len(pycolmap.Camera.create_from_model_id(1, mid, 1.0, 1, 1).params)
@@ -157,7 +161,8 @@ def _numbers(path: Path, line: int, tokens: list[str], kinds: str) -> None:
         try:
             int(tok) if kind == "i" else float(tok)
         except ValueError:
-            raise InputError(path, f"line {line}: {shown(tok)} is not {'an integer' if kind == 'i' else 'a number'}") from None
+            what = "an integer" if kind == "i" else "a number"
+            raise InputError(path, f"line {line}: {shown(tok)} is not {what}") from None
 
 
 def _data_lines(path: Path) -> list[tuple[int, str]]:

@@ -119,7 +119,8 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
             try:
                 v = int(row[c])
             except (TypeError, ValueError):
-                raise InputError(p, f"line {n}: column '{c}' must be an integer, got {shown(row[c])}") from None
+                raise InputError(p, f"line {n}: column '{c}' must be an integer, "
+                                    f"got {shown(row[c])}") from None
             if not _INT32[0] <= v <= _INT32[1]:
                 raise InputError(p, f"line {n}: column '{c}' = {shown(v)} is out of range "
                                     f"({_INT32[0]}..{_INT32[1]})")
@@ -265,7 +266,8 @@ def load_bounded_yaml(path: str | os.PathLike, max_bytes: int, max_nodes: int = 
                 raise InputError(p, f"has more than {max_nodes} YAML tokens: not a file of its kind")
         return yaml.load(text, Loader=_CameraLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
-        raise InputError(p, f"not valid YAML ({shown(str(exc).splitlines()[0] if str(exc) else exc, 120)})") from None
+        first = (str(exc).splitlines() or [""])[0]
+        raise InputError(p, f"not valid YAML ({shown(first, 120)})") from None
     except ValueError as exc:
         raise InputError(p, str(exc)) from None
 

@@ -302,7 +302,11 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
     out.mkdir(parents=True, exist_ok=True)
     database = out / "database.db"
     shutil.copyfile(source_db, database)
-    db = pycolmap.Database.open(database)
+    try:
+        db = pycolmap.Database.open(database)
+    except (RuntimeError, ValueError) as exc:
+        raise InputError(source_db, f"not a readable COLMAP database ({shown(str(exc), 200)}); make it "
+                                    f"again with: snakemake --cores 2 --forcerun {source_db}") from None
     try:
         cameras = db.read_all_cameras()
         images = {im.name: im for im in db.read_all_images()}

@@ -12,7 +12,7 @@ import cv2
 import numba
 import numpy as np
 
-from .artifacts import write_parquet, write_text
+from .artifacts import umask_mode, write_parquet, write_text
 from .camera import Camera
 from .capture import camera_pose, plan
 from .dataset import camera_to_yaml, poses_to_csv
@@ -93,6 +93,7 @@ def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yam
                 pending.append(pool.submit(cv2.imwrite, str(tmp / names[i]), img, _PNG_FAST))
             if not all(f.result() for f in pending):
                 raise OSError(f"could not write images into {tmp}")
+        os.chmod(tmp, umask_mode(0o777))  # mkdtemp's 0700 would hide the images from other users
         if final.exists():
             shutil.rmtree(final)
         os.replace(tmp, final)

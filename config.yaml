@@ -160,7 +160,11 @@ regions:
   algorithms: [B.2, SC+LS]    # decomposition algorithms (A.1, A.2, A.3, B.1, B.2, C; SC+LS: ours)
   k: [4, 6, 8, 10]            # features every region must share (landmark size)
   eps: [0, 1, 2]              # overlap radius: every pose's eps-ball lies inside one region (hops)
-  delta: 3                    # hole rule: add a region only if it covers more than delta new poses
+  delta: 3                    # largest hole (poses): see holes
+  holes: bounded              # bounded: every connected patch of uncovered k-coverable poses has
+                              # <= delta poses (a robot in a hole cannot localise); thesis: the
+                              # thesis's rule, a region is added only if it covers more than delta
+                              # new poses, which bounds no hole (decomposition/holes.py)
   seed: 0                     # seed of the algorithms' random tie-breaking
   phi: 0.85                   # fraction parameter of Algorithm C
 
@@ -184,23 +188,28 @@ regions:
 #   settings 1-2 and 3-4 share.
 # * obstacle shapes and sizes and the clearance: plausible indoor values, not tuned.
 simulate:
-  worlds: 300                 # random worlds per setting (thesis: 300)
+  worlds: 60                  # random worlds per setting (thesis: 300)
+  first_world: 1000           # reported worlds are first_world .. first_world + worlds - 1. Held
+                              # out: tuning (calibration, algorithm parameters) uses indices < 1000
+                              # only (benchmarks/simulator_calibration.py: 0-49 and seed 4242;
+                              # SC+LS and the hole modes: 0-299 and 900-903)
   seed: 20240                 # world w of setting s uses numpy default_rng([seed, s, w])
   spacing: 0.5                # pose grid spacing (m; thesis: 50 cm)
   connectivity: 4             # pose graph: 4- or 8-neighbour grid moves (SPEC U1)
   k: 4                        # features every region must share (thesis: 4)
   eps: 1                      # overlap radius epsilon (graph hops; thesis: 1)
-  delta: 9                    # largest tolerated hole (poses; thesis: 9)
+  delta: 9                    # the thesis's hole rule at this delta (Table 8.2; thesis: 9)
   phi: 0.85                   # fraction parameter of Algorithm C (thesis: 0.85)
   algorithms: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]   # decomposition algorithms run on every world
                               # (SC+LS: ours, not the thesis's; decomposition/ours.py)
-  extra_deltas: [0]           # further hole thresholds every algorithm runs at on every world
-                              # (0: complete cover of the k-coverable poses, comparable with the optimum)
+  bounded_deltas: [0, 3, 9]   # every algorithm also runs with bounded holes (every connected
+                              # uncovered patch <= delta poses) at each (0: complete cover,
+                              # comparable with the optimum)
   worlds_per_chunk: 50        # worlds generated and decomposed per job (parallelism; >= 1)
   optimum:                    # exact minimum (MILP over all candidate regions, delta 0) on windows:
                               # whole worlds are far too large, so each of the first worlds gives the
                               # poses inside one random square window (visibility sets unchanged)
-    worlds: 8                 # first worlds of each setting that get a window (0 = none)
+    worlds: 8                 # first reported worlds of each setting that get a window (0 = none)
     window: 20                # window side (grid cells = poses; 20 at 0.5 m = 10 m x 10 m)
     time_limit_s: 60          # HiGHS time limit per window (s); the status says if optimality was proven
     node_limit: 2000000       # cap on the candidate search (nodes); beyond it: status "candidate limit"

@@ -110,21 +110,22 @@ def test_figure_4_1_decompositions_are_set_covers():
 def test_hole_rule_rejects_a_region_covering_at_most_delta_new_poses(name):
     # poses 0-3 see feature 0; poses 4-5 see feature 1, which would cover 2 new poses
     world = path_world([{0}, {0}, {0}, {0}, {1}, {1}])
-    dec = decompose(world, name, k=1, delta=2)
+    dec = decompose(world, name, k=1, delta=2, holes="thesis")
     assert [r.tolist() for r in dec.regions] == [[0, 1, 2, 3]]
     assert [h.tolist() for h in dec.holes] == [[4, 5]]
     assert [f.tolist() for f in dec.hole_features] == [[1]]
     assert coverage(world, dec, k=1) == pytest.approx(4 / 6)
-    assert check_decomposition(world, dec, k=1, delta=2) == []
-    assert any("larger than delta=1" in e for e in check_decomposition(world, dec, k=1, delta=1))
-    relaxed = decompose(world, name, k=1, delta=1)  # 2 new poses > 1: accepted
+    assert check_decomposition(world, dec, k=1, delta=2, holes="thesis") == []
+    assert any("larger than delta=1" in e
+               for e in check_decomposition(world, dec, k=1, delta=1, holes="thesis"))
+    relaxed = decompose(world, name, k=1, delta=1, holes="thesis")  # 2 new poses > 1: accepted
     assert len(relaxed) == 2 and coverage(world, relaxed, k=1) == 1.0
 
 
 def test_hole_rule_counts_only_unassigned_poses():
     # feature 1 is seen by 3 poses, but 3 and 4 are already covered: only pose 5 is new
     world = path_world([{0}, {0}, {0}, {0, 1}, {0, 1}, {1}])
-    dec = decompose(world, "B.1", k=1, delta=1)
+    dec = decompose(world, "B.1", k=1, delta=1, holes="thesis")
     assert [r.tolist() for r in dec.regions] == [[0, 1, 2, 3, 4]]
     assert [h.tolist() for h in dec.holes] == [[5]]
 

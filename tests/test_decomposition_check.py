@@ -76,25 +76,25 @@ def test_permitted_holes_need_a_valid_certificate():
     world = path_world([{0}, {0}, {0}, {0}, {1}, {1}])
     base = ([[0, 1, 2, 3]], [[0]])
     good = _dec(*base, holes=[[4, 5]], hole_features=[[1]])
-    assert check_decomposition(world, good, k=1, delta=2) == []
+    assert check_decomposition(world, good, k=1, delta=2, holes="thesis") == []
     assert any("larger than delta=1" in e
-               for e in check_decomposition(world, good, k=1, delta=1))
+               for e in check_decomposition(world, good, k=1, delta=1, holes="thesis"))
     unlisted = _dec(*base)
     assert any("not a permitted hole" in e
-               for e in check_decomposition(world, unlisted, k=1, delta=2))
+               for e in check_decomposition(world, unlisted, k=1, delta=2, holes="thesis"))
     wrong_lm = _dec(*base, holes=[[4, 5]], hole_features=[[0]])  # feature 0 is not seen there
     assert any("not inside one connected" in e
-               for e in check_decomposition(world, wrong_lm, k=1, delta=2))
+               for e in check_decomposition(world, wrong_lm, k=1, delta=2, holes="thesis"))
     covered = _dec(*base, holes=[[3, 4, 5]], hole_features=[[1]])
     assert any("covered or not k-coverable" in e
-               for e in check_decomposition(world, covered, k=1, delta=3))
+               for e in check_decomposition(world, covered, k=1, delta=3, holes="thesis"))
     twice = _dec(*base, holes=[[4, 5], [5]], hole_features=[[1], [1]])
     assert any("more than one hole group" in e
-               for e in check_decomposition(world, twice, k=1, delta=2))
+               for e in check_decomposition(world, twice, k=1, delta=2, holes="thesis"))
 
 
 def test_hole_group_split_across_components_is_reported():
     world = path_world([{1}, {0}, {1}, {0}, {0}, {0}])
     dec = _dec([[1], [3, 4, 5]], [[0], [0]], holes=[[0, 2]], hole_features=[[1]])
     assert any("not inside one connected" in e
-               for e in check_decomposition(world, dec, k=1, delta=2))
+               for e in check_decomposition(world, dec, k=1, delta=2, holes="thesis"))

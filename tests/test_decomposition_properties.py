@@ -7,8 +7,8 @@ from decomposition_worlds import worlds
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
-                                      eliminate_redundant)
+from landmarkdb.decomposition import (ALGORITHMS, HOLE_MODES, check_decomposition, coverage,
+                                      decompose, eliminate_redundant, largest_hole)
 
 
 @settings(max_examples=40, deadline=None)
@@ -16,11 +16,14 @@ from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage,
        seed=st.integers(0, 2**16))
 def test_every_algorithm_gives_a_valid_decomposition(world, k, eps, delta, seed):
     for name in ALGORITHMS:
-        dec = decompose(world, name, k, eps, delta, rng=seed)
-        assert check_decomposition(world, dec, k, eps, delta) == [], name
-        if delta == 0:
-            assert coverage(world, dec, k, eps) == 1.0, name
-            assert dec.holes == []
+        for holes in HOLE_MODES:
+            dec = decompose(world, name, k, eps, delta, rng=seed, holes=holes)
+            assert check_decomposition(world, dec, k, eps, delta, holes) == [], (name, holes)
+            if delta == 0:
+                assert coverage(world, dec, k, eps) == 1.0, name
+                assert dec.holes == []
+            if holes == "bounded":
+                assert largest_hole(world, dec, k, eps) <= delta
 
 
 @settings(max_examples=25, deadline=None)

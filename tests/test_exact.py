@@ -7,6 +7,7 @@ import itertools
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 from decomposition_worlds import figure_3_1, figure_3_2, figure_4_1, path_world, random_world, worlds
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -15,6 +16,8 @@ from landmarkdb.decomposition import ALGORITHMS, check_decomposition, coverage, 
 from landmarkdb.decomposition.exact import candidate_regions, not_dominated, solve_exact
 from landmarkdb.decomposition.incidence import Incidence, area, components
 from landmarkdb.errors import InputError
+from landmarkdb.pose_graph import grid_adjacency
+from landmarkdb.world import World
 
 
 def _brute_force(world, k) -> set[frozenset[int]]:
@@ -97,3 +100,18 @@ def test_candidate_limit_is_reported_without_a_solution():
 def test_bad_time_limit_is_an_input_error():
     with pytest.raises(InputError, match="time_limit"):
         solve_exact(figure_3_2(), k=2, time_limit=0)
+
+
+def test_eps_optimum_is_solved_on_the_original_instance():
+    # 3 x 7 grid, every pose sees {0, 1, 2, 3} except (0, 3) and (2, 3): one region, the grid
+    # without those two poses, is a complete 1-overlapping cover (its neck (1, 3) is not covered,
+    # and need not be: its ball holds the two blind poses). The reduced instance splits it in two.
+    gi, gj = np.divmod(np.arange(21), 7)
+    vis = np.ones((21, 4), dtype=bool)
+    vis[(gi != 1) & (gj == 3)] = False
+    world = World(grid_adjacency(gi, gj), sp.csr_array(vis))
+    res = solve_exact(world, k=4, eps=1)
+    assert res.status == "optimal" and res.regions == 1
+    assert check_decomposition(world, res.decomposition, k=4, eps=1) == []
+    assert coverage(world, res.decomposition, k=4, eps=1) == 1.0
+    assert len(decompose(world, "B.2", k=4, eps=1)) == 2  # the reduction's answer

@@ -28,8 +28,8 @@ def _unique_counts(dec, n):
 @given(world=worlds(), k=st.integers(1, 4), eps=st.integers(0, 2), delta=st.integers(0, 4),
        seed=st.integers(0, 2**16))
 def test_valid_decomposition_with_the_hole_rule_as_final_state(world, k, eps, delta, seed):
-    dec = decompose(world, NAME, k, eps, delta, rng=seed)
-    assert check_decomposition(world, dec, k, eps, delta) == []
+    dec = decompose(world, NAME, k, eps, delta, rng=seed, holes="thesis")
+    assert check_decomposition(world, dec, k, eps, delta, holes="thesis") == []
     if delta == 0:
         assert coverage(world, dec, k, eps) == 1.0 and dec.holes == []
     if eps == 0:  # on the 0-instance every kept region uniquely covers more than delta poses
@@ -45,11 +45,11 @@ def test_thesis_examples_reach_the_optimum():
 
 def test_hole_rule_drops_a_region_covering_at_most_delta_poses_alone():
     world = path_world([{0}, {0}, {0}, {0}, {1}, {1}])
-    dec = decompose(world, NAME, k=1, delta=2)
+    dec = decompose(world, NAME, k=1, delta=2, holes="thesis")
     assert [r.tolist() for r in dec.regions] == [[0, 1, 2, 3]]
     assert [h.tolist() for h in dec.holes] == [[4, 5]]
     assert [f.tolist() for f in dec.hole_features] == [[1]]
-    assert len(decompose(world, NAME, k=1, delta=1)) == 2
+    assert len(decompose(world, NAME, k=1, delta=1, holes="thesis")) == 2
 
 
 def _pool(*regions):

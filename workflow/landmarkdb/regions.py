@@ -11,7 +11,7 @@ import numpy as np
 import pyarrow as pa
 import scipy.sparse as sp
 
-from .decomposition import coverage
+from .decomposition import coverage, largest_hole
 from .pose_graph import grid_adjacency
 from .world import Decomposition, World
 
@@ -45,8 +45,10 @@ def regions_table(dec: Decomposition, pose_ids: np.ndarray, classes: np.ndarray)
     }, schema=REGIONS_SCHEMA)
 
 
-def summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, delta: int) -> dict:
-    """The decomposition's entry of metrics.json."""
+def summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, delta: int,
+            holes: str = "bounded") -> dict:
+    """The decomposition's entry of metrics.json (``holes``: the hole mode; "holes" counts the
+    listed holes, "largest_hole" the poses of the largest connected uncovered patch)."""
     sizes = [len(r) for r in dec.regions]
     used = np.unique(np.concatenate(dec.features)) if dec.features else np.zeros(0)
     return {
@@ -56,4 +58,6 @@ def summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, 
         "mean_region_poses": float(np.mean(sizes)) if sizes else None,
         "features_used": int(len(used)),
         "holes": len(dec.holes),
+        "hole_mode": holes,
+        "largest_hole": largest_hole(world, dec, k, eps),
     }

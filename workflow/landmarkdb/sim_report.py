@@ -2,7 +2,10 @@
 
 :func:`summarise` turns the measurement rows (``sim_runs.ROW_SCHEMA``) into the metrics record
 written to reports/sim/metrics.json; :func:`tables_markdown` renders it as Markdown tables, each
-cell "ours (thesis)". Means are over worlds; seconds are medians per world.
+cell "ours (thesis)". Means are over worlds; seconds are medians per world. Tables 8.2–8.4 use the
+thesis's hole rule at ``delta``; the fair comparison puts every algorithm's regions beside its
+coverage and largest hole, with bounded holes at each bounded δ (``bounded`` in the record), and our
+algorithm against the best of the thesis's six.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ THESIS_POSES = {  # Table 8.3: mean number of poses per region
 }
 THESIS_FEATURES_PER_POSE = {1: 30, 2: 95, 3: 41, 4: 117}  # Table 8.4
 REFERENCE, OURS = "B.2", "SC+LS"
+THESIS_ALGORITHMS = ("A.1", "A.2", "A.3", "B.1", "B.2", "C")
 
 
 def _mean(values: list) -> float | None:
@@ -42,6 +46,10 @@ def _algorithms(rows: list[dict]) -> dict:
         "poses_per_region_mean": _mean([r["poses_per_region"] for r in rs]),
         "features_used_mean": _mean([r["features_used"] for r in rs]),
         "coverage_mean": _mean([r["coverage"] for r in rs]),
+        "largest_hole_mean": _mean([r["largest_hole"] for r in rs]),
+        "largest_hole_max": max((r["largest_hole"] for r in rs if r["largest_hole"] is not None),
+                                default=None),
+        "worlds_hole_over_delta": sum(1 for r in rs if (r["largest_hole"] or 0) > r["delta"]),
         "seconds_median": float(np.median([r["seconds"] for r in rs])),
         "worlds": len(rs),
     } for a, rs in by_alg.items()}
@@ -60,6 +68,22 @@ def _versus(algs: dict) -> dict | None:
     }
 
 
+def _versus_best(algs: dict) -> dict | None:
+    """Ours against the best (fewest mean regions) of the thesis's six algorithms."""
+    six = {a: s for a, s in algs.items() if a in THESIS_ALGORITHMS}
+    if OURS not in algs or not six:
+        return None
+    best = min(six, key=lambda a: six[a]["regions_mean"])
+    return {"best": best, "regions_ratio": algs[OURS]["regions_mean"] / six[best]["regions_mean"]
+            if six[best]["regions_mean"] else None}
+
+
+def _block(rows: list[dict], d: int) -> dict:
+    algs = _algorithms(rows)
+    return {"delta": d, "algorithms": algs, f"{OURS}_vs_{REFERENCE}": _versus(algs),
+            f"{OURS}_vs_best": _versus_best(algs)}
+
+
 def summarise(table: pa.Table, k: int, eps: int, delta: int) -> dict:
     """The metrics record (see module docstring) of a decompositions table."""
     rows = table.to_pylist()
@@ -74,10 +98,12 @@ def summarise(table: pa.Table, k: int, eps: int, delta: int) -> dict:
             "features_per_pose": _mean([r["features_per_pose"] for r in worlds.values()]),
             "features_per_pose_thesis": THESIS_FEATURES_PER_POSE.get(sid),
             "poses_mean": _mean([r["poses"] for r in worlds.values()]),
+            "world_indices": [min(worlds), max(worlds)],
         }
-        for d in sorted({r["delta"] for r in mine}):
-            algs = _algorithms([r for r in mine if r["delta"] == d])
-            block = {"delta": d, "algorithms": algs, f"{OURS}_vs_{REFERENCE}": _versus(algs)}
+        thesis = [r for r in mine if r["holes"] == "thesis"]
+        for d in sorted({r["delta"] for r in thesis}):
+            block = _block([r for r in thesis if r["delta"] == d], d)
+            algs = block["algorithms"]
             if d == delta:
                 for a, s in algs.items():
                     s["regions_thesis"] = THESIS_REGIONS.get(sid, {}).get(a)
@@ -85,20 +111,30 @@ def summarise(table: pa.Table, k: int, eps: int, delta: int) -> dict:
                 entry.update(block)
             else:
                 entry.setdefault("other_deltas", {})[str(d)] = block
+        bounded = [r for r in mine if r["holes"] == "bounded"]
+        entry["bounded"] = {str(d): _block([r for r in bounded if r["delta"] == d], d)
+                            for d in sorted({r["delta"] for r in bounded})}
         settings[str(sid)] = entry
     return {"k": k, "eps": eps, "delta": delta, "settings": settings, "optimum": _optimum(rows)}
 
 
 def _optimum(rows: list[dict]) -> dict:
+    """Ratios regions / optimum on the windows whose optimum was proven (δ = 0)."""
     exact = [r for r in rows if r["instance"] == "window" and r["algorithm"] == "MILP"]
     solved = {(r["setting_id"], r["world"]) for r in exact if r["optimum_status"] == "optimal"}
     ratios: dict[str, list[float]] = defaultdict(list)
     per_setting: dict[str, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
+    counts: dict[str, dict[str, list[float]]] = defaultdict(lambda: defaultdict(list))
     for r in rows:
-        if (r["instance"] == "window" and r["algorithm"] != "MILP"
-                and (r["setting_id"], r["world"]) in solved and r["optimum"]):
+        if r["instance"] != "window" or (r["setting_id"], r["world"]) not in solved:
+            continue
+        sid = str(r["setting_id"])
+        if r["algorithm"] == "MILP":
+            counts[sid]["optimum"].append(r["optimum"])
+        elif r["optimum"]:
             ratios[r["algorithm"]].append(r["regions"] / r["optimum"])
-            per_setting[str(r["setting_id"])][r["algorithm"]].append(r["regions"] / r["optimum"])
+            per_setting[sid][r["algorithm"]].append(r["regions"] / r["optimum"])
+            counts[sid][r["algorithm"]].append(r["regions"])
     statuses: dict[str, int] = defaultdict(int)
     for r in exact:
         statuses[r["optimum_status"]] += 1
@@ -113,6 +149,10 @@ def _optimum(rows: list[dict]) -> dict:
         "ratio_max": {a: float(np.max(v)) for a, v in ratios.items()},
         "ratio_mean_by_setting": {s: {a: float(np.mean(v)) for a, v in d.items()}
                                   for s, d in sorted(per_setting.items())},
+        "ratio_max_by_setting": {s: {a: float(np.max(v)) for a, v in d.items()}
+                                 for s, d in sorted(per_setting.items())},
+        "regions_mean_by_setting": {s: {a: float(np.mean(v)) for a, v in d.items()}
+                                    for s, d in sorted(counts.items())},
         "optimum_mean": _mean([r["optimum"] for r in exact if (r["setting_id"], r["world"]) in solved]),
     }
 
@@ -146,6 +186,61 @@ def _other_delta_table(metrics: dict, d: str) -> list[str]:
         lines.append(f"| {sid} | " + " | ".join(
             f"{block[a]['regions_mean']:.1f} / {block[a]['coverage_mean']:.3f}" for a in algs) + " |")
     return lines + [""]
+
+
+def _fair(cell: dict) -> str:
+    return (f"{cell['regions_mean']:.1f} / {cell['coverage_mean']:.3f} / "
+            f"{cell['largest_hole_mean']:.1f} ({cell['largest_hole_max']})")
+
+
+def _fair_tables(metrics: dict) -> list[str]:
+    """Per run (the thesis's rule at delta, bounded holes at each bounded delta): every algorithm's
+    regions / coverage / largest hole, and ours against the best of the six."""
+    settings = metrics["settings"]
+    first = next(iter(settings.values()))
+    runs = [("thesis", str(metrics["delta"]), lambda s: s)]
+    runs += [("bounded", d, lambda s, d=d: s["bounded"][d]) for d in first.get("bounded", {})]
+    out = ["## Fair comparison: regions beside coverage and holes", "",
+           "Each cell: mean regions / mean coverage of the k-coverable poses / mean largest hole "
+           "(max over worlds), a hole being a connected patch of uncovered k-coverable poses. "
+           f"Worlds {first['world_indices'][0]}-{first['world_indices'][1]} of each setting (held "
+           "out: no tuning used them). \"thesis\": the thesis's rule (a region must newly cover more "
+           "than delta poses), which bounds no hole; \"bounded\": every hole has at most delta "
+           f"poses (delta 0: complete cover). {OURS} / best: mean regions of ours over those of the "
+           "best of the six.", ""]
+    for mode, d, pick in runs:
+        algs = list(pick(first)["algorithms"])
+        out += [f"### Holes {mode}, delta = {d}", "",
+                "| Setting | " + " | ".join(algs) + f" | {OURS} / best of six |",
+                "|---|" + "---|" * (len(algs) + 1)]
+        for sid, s in settings.items():
+            block = pick(s)
+            v = block.get(f"{OURS}_vs_best")
+            versus = f"{v['regions_ratio']:.3f} ({v['best']})" if v else "–"
+            out.append(f"| {sid} ({s['name']}) | "
+                       + " | ".join(_fair(block["algorithms"][a]) for a in algs)
+                       + f" | {versus} |")
+        secs = [f"{sid}: {pick(s)['algorithms'][OURS]['seconds_median'] / pick(s)['algorithms'][REFERENCE]['seconds_median']:.2f}"
+                for sid, s in settings.items()
+                if OURS in pick(s)["algorithms"] and REFERENCE in pick(s)["algorithms"]]
+        if secs:
+            out += ["", f"Median CPU seconds {OURS} / {REFERENCE} per setting: " + ", ".join(secs)]
+        out.append("")
+    return out
+
+
+def _optimum_by_setting(opt: dict) -> list[str]:
+    by = opt.get("regions_mean_by_setting", {})
+    if not by:
+        return []
+    algs = [a for a in next(iter(by.values())) if a != "optimum"]
+    out = ["", "Per setting: mean regions on the proven windows (ratio to the optimum: mean, max).",
+           "", "| Setting | optimum | " + " | ".join(algs) + " |", "|---|---|" + "---|" * len(algs)]
+    for sid, d in by.items():
+        cells = [f"{d[a]:.1f} ({opt['ratio_mean_by_setting'][sid][a]:.3f}, "
+                 f"{opt['ratio_max_by_setting'][sid][a]:.3f})" for a in algs]
+        out.append(f"| {sid} | {d['optimum']:.1f} | " + " | ".join(cells) + " |")
+    return out
 
 
 def tables_markdown(metrics: dict) -> str:
@@ -197,6 +292,8 @@ def tables_markdown(metrics: dict) -> str:
                 "| Algorithm | mean ratio | max ratio |", "|---|---|---|"]
         for a, v in opt["ratio_mean"].items():
             out.append(f"| {a} | {v:.3f} | {opt['ratio_max'][a]:.3f} |")
+        out += _optimum_by_setting(opt)
     else:
         out.append("Not computed (simulate.optimum.worlds = 0).")
+    out += ["", *_fair_tables(metrics)]
     return "\n".join(out) + "\n"

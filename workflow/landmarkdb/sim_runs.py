@@ -1,8 +1,10 @@
 """The simulation experiment of thesis §8.3 ([D0] Ch. 8, SPEC §5.3): every algorithm on every world.
 
-* :func:`world_rows`: one measurement row per (hole threshold δ, algorithm) of one world: regions,
-  mean poses per region (after expansion, SPEC [U18]), features used (union of the landmarks),
-  coverage of the k-coverable poses, and the CPU seconds of the ``decompose`` call alone
+* :func:`world_rows`: one measurement row per run (hole threshold δ and hole mode, "thesis" or
+  "bounded", see ``decomposition.holes``) and algorithm of one world: regions, mean poses per region
+  (after expansion, SPEC [U18]), features used (union of the landmarks), coverage of the
+  k-coverable poses, the largest hole (poses of the largest connected patch of uncovered
+  k-coverable poses), and the CPU seconds of the ``decompose`` call alone
   (``time.process_time``: the kernels are serial, and on a shared machine CPU time is steadier
   than wall time). Decompositions of worlds asked
   for (``check``) are verified with ``check_decomposition`` (an invalid one is a bug and raises);
@@ -26,7 +28,8 @@ import pyarrow.compute as pc
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .decomposition import check_decomposition, decompose, eps_covered, k_coverable
+from .decomposition import (Incidence, check_decomposition, components, decompose, eps_covered,
+                            k_coverable)
 from .decomposition.exact import solve_exact
 from .errors import InputError
 from .simulator import world_from_table
@@ -38,9 +41,10 @@ EXACT = "MILP"  # the algorithm name of the exact optimum's own rows
 ROW_SCHEMA = pa.schema([
     ("setting", pa.string()), ("setting_id", pa.int32()), ("world", pa.int32()),
     ("instance", pa.string()), ("poses", pa.int32()), ("features", pa.int32()),
-    ("features_per_pose", pa.float64()), ("delta", pa.int32()), ("algorithm", pa.string()),
-    ("regions", pa.int32()), ("poses_per_region", pa.float64()), ("features_used", pa.int32()),
-    ("coverage", pa.float64()), ("seconds", pa.float64()), ("optimum", pa.int32()),
+    ("features_per_pose", pa.float64()), ("delta", pa.int32()), ("holes", pa.string()),
+    ("algorithm", pa.string()), ("regions", pa.int32()), ("poses_per_region", pa.float64()),
+    ("features_used", pa.int32()), ("coverage", pa.float64()), ("largest_hole", pa.int32()),
+    ("seconds", pa.float64()), ("optimum", pa.int32()),
     ("optimum_status", pa.string()), ("optimum_bound", pa.float64()),
 ])
 
@@ -60,7 +64,8 @@ def warm_up(algorithms: Sequence[str], k: int, eps: int) -> None:
     kernels is not timed as part of the first world."""
     tiny = World.from_sets([(i, i + 1) for i in range(5)], [set(range(k + 1))] * 6)
     for algorithm in algorithms:
-        decompose(tiny, algorithm, k, eps, 1)
+        for holes in ("thesis", "bounded"):
+            decompose(tiny, algorithm, k, eps, 1, holes=holes)
     solve_exact(tiny, k, eps, time_limit=10.0)
 
 
@@ -69,22 +74,24 @@ def _stats(world: World, need: np.ndarray, dec: Decomposition, eps: int) -> dict
     definition, with the reduced instance computed once per world)."""
     used = np.unique(np.concatenate(dec.features)) if len(dec) else np.zeros(0)
     covered = eps_covered(world, list(dec.regions), eps)
+    holes = components(Incidence.from_world(world), np.flatnonzero(need & ~covered))
     return {
         "regions": len(dec),
         "poses_per_region": float(np.mean([len(r) for r in dec.regions])) if len(dec) else None,
         "features_used": int(len(used)),
         "coverage": float((need & covered).sum() / need.sum()) if need.any() else 1.0,
+        "largest_hole": max((len(h) for h in holes), default=0),
     }
 
 
 def measure(world: World, need: np.ndarray, algorithm: str, k: int, eps: int, delta: int,
-            phi: float, rng: np.random.Generator, check: bool) -> dict:
+            holes: str, phi: float, rng: np.random.Generator, check: bool) -> dict:
     """Run and time one algorithm; its measurement fields (``need``: the k-coverable mask)."""
     start = time.process_time()
-    dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi)
+    dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi, holes=holes)
     seconds = time.process_time() - start
     if check:
-        problems = check_decomposition(world, dec, k, eps, delta)
+        problems = check_decomposition(world, dec, k, eps, delta, holes)
         if problems:
             raise RuntimeError(f"{algorithm} gave an invalid decomposition: {'; '.join(problems)}")
     return {**_stats(world, need, dec, eps), "seconds": seconds}
@@ -98,17 +105,24 @@ def _base(name: str, setting: int, w: int, instance: str, world: World) -> dict:
             "optimum": None, "optimum_status": None, "optimum_bound": None}
 
 
+def runs_of(sim: dict) -> list[tuple[int, str]]:
+    """The (δ, hole mode) runs of the ``simulate`` config: the thesis's rule at ``delta`` (Table
+    8.2), then bounded holes at each of ``bounded_deltas``."""
+    return [(sim["delta"], "thesis"), *[(d, "bounded") for d in sim["bounded_deltas"]]]
+
+
 def world_rows(name: str, setting: int, w: int, world: World, algorithms: Sequence[str], k: int,
-               eps: int, deltas: Sequence[int], phi: float, seed: int, check: bool) -> list[dict]:
-    """Measurement rows of every algorithm at every δ on one whole world."""
+               eps: int, runs: Sequence[tuple[int, str]], phi: float, seed: int,
+               check: bool) -> list[dict]:
+    """Measurement rows of every algorithm in every (δ, hole mode) run on one whole world."""
     base = _base(name, setting, w, "world", world)
     need = k_coverable(world, k, eps)
     rows = []
-    for delta in deltas:
+    for delta, holes in runs:
         for i, algorithm in enumerate(algorithms):
-            fields = measure(world, need, algorithm, k, eps, delta, phi,
+            fields = measure(world, need, algorithm, k, eps, delta, holes, phi,
                              algorithm_rng(seed, setting, w, i), check)
-            rows.append({**base, "delta": delta, "algorithm": algorithm, **fields})
+            rows.append({**base, "delta": delta, "holes": holes, "algorithm": algorithm, **fields})
     return rows
 
 
@@ -139,9 +153,11 @@ def optimum_rows(name: str, setting: int, w: int, world: World, grid_ij: np.ndar
     sub = window(world, grid_ij, side, _rng(seed, setting, w, 0))
     need = k_coverable(sub, k, eps)
     res = solve_exact(sub, k, eps, time_limit=time_limit, node_limit=node_limit)
-    base = {**_base(name, setting, w, "window", sub), "delta": 0, "optimum": res.regions,
+    base = {**_base(name, setting, w, "window", sub), "delta": 0, "holes": "bounded",
+            "optimum": res.regions,
             "optimum_status": res.status, "optimum_bound": res.bound}
-    exact = {"regions": None, "poses_per_region": None, "features_used": None, "coverage": None}
+    exact = {"regions": None, "poses_per_region": None, "features_used": None, "coverage": None,
+             "largest_hole": None}
     if res.decomposition is not None:
         problems = check_decomposition(sub, res.decomposition, k, eps, 0)
         if problems:
@@ -150,7 +166,8 @@ def optimum_rows(name: str, setting: int, w: int, world: World, grid_ij: np.ndar
     rows = [{**base, "algorithm": EXACT, **exact,
              "seconds": res.candidate_seconds + res.milp_seconds}]
     for i, algorithm in enumerate(algorithms):
-        fields = measure(sub, need, algorithm, k, eps, 0, phi, algorithm_rng(seed, setting, w, i), True)
+        fields = measure(sub, need, algorithm, k, eps, 0, "bounded", phi,
+                         algorithm_rng(seed, setting, w, i), True)
         rows.append({**base, "algorithm": algorithm, **fields})
     return rows
 

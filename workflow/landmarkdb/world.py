@@ -72,9 +72,11 @@ class Decomposition:
 
     regions[i]:  sorted int array of pose ids of region R_i.
     features[i]: sorted int array of the k feature ids L_i ⊆ common(R_i).
-    holes[j]:    sorted poses left uncovered by the δ hole rule (SPEC §2.7): the unassigned poses
-                 of one rejected candidate region, which would have covered them with the k
-                 features hole_features[j]. Empty for a complete cover.
+    holes[j]:    sorted uncovered k-coverable poses. Bounded holes (the default): the connected
+                 components of them, each ≤ δ poses, and hole_features is empty. The thesis's
+                 δ hole rule (SPEC §2.7): the unassigned poses of one rejected candidate region,
+                 which would have covered them with the k features hole_features[j]. Empty for a
+                 complete cover.
     """
 
     regions: list[np.ndarray]

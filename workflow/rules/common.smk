@@ -117,9 +117,9 @@ def sim_chunks():
 
 
 def sim_chunk_worlds(chunk):
-    """The world indices of one chunk."""
-    size = SIM["worlds_per_chunk"]
-    return list(range(chunk * size, min((chunk + 1) * size, SIM["worlds"])))
+    """The world indices of one chunk (from simulate.first_world on)."""
+    size, first = SIM["worlds_per_chunk"], SIM["first_world"]
+    return list(range(first + chunk * size, first + min((chunk + 1) * size, SIM["worlds"])))
 
 
 def sim_optimum_chunks(setting):

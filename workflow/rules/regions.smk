@@ -15,6 +15,7 @@ rule decompose:
         eps=r"\d+",
     params:
         delta=config["regions"]["delta"],
+        holes=config["regions"]["holes"],
         seed=config["regions"]["seed"],
         phi=config["regions"]["phi"],
         connectivity=config["pose_graph"]["connectivity"],

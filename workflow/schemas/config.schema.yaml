@@ -184,7 +184,7 @@ properties:
   regions:
     type: object
     additionalProperties: false
-    required: [algorithms, k, eps, delta, seed, phi]
+    required: [algorithms, k, eps, delta, holes, seed, phi]
     properties:
       algorithms:  # the names of landmarkdb.decomposition.ALGORITHMS
         type: array
@@ -194,6 +194,7 @@ properties:
       k: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
       eps: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0}}
       delta: {type: integer, minimum: 0}
+      holes: {enum: [bounded, thesis]}  # landmarkdb.decomposition.HOLE_MODES
       seed: {type: integer, minimum: 0}
       phi: {type: number, exclusiveMinimum: 0, maximum: 1}
   pose_graph:
@@ -277,10 +278,11 @@ properties:
   simulate:
     type: object
     additionalProperties: false
-    required: [worlds, seed, spacing, connectivity, k, eps, delta, phi, algorithms, extra_deltas,
-               worlds_per_chunk, optimum, plot, settings]
+    required: [worlds, first_world, seed, spacing, connectivity, k, eps, delta, phi, algorithms,
+               bounded_deltas, worlds_per_chunk, optimum, plot, settings]
     properties:
       worlds: {type: integer, minimum: 1}
+      first_world: {type: integer, minimum: 0}
       seed: {type: integer, minimum: 0}
       spacing: {$ref: "#/$defs/positive"}
       connectivity: {enum: [4, 8]}
@@ -293,7 +295,7 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {enum: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]}
-      extra_deltas:  # hole thresholds run besides delta on every world
+      bounded_deltas:  # hole bounds run besides the thesis's rule at delta on every world
         type: array
         uniqueItems: true
         items: {type: integer, minimum: 0}

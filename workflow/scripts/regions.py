@@ -23,16 +23,18 @@ def main(snakemake):
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
     world, classes = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
                                       index, np.asarray(vis.column("class")), p.connectivity)
-    dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi)
-    problems = check_decomposition(world, dec, k, eps, p.delta)
+    dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi,
+                    p.holes)
+    problems = check_decomposition(world, dec, k, eps, p.delta, p.holes)
     if problems:
         raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
-    entry = summary(world, dec, algorithm, k, eps, p.delta)
+    entry = summary(world, dec, algorithm, k, eps, p.delta, p.holes)
     if entry["regions"] == 0:
         log.warning("no region can be formed: no pose sees %d filtered features%s", k,
                     f" over its whole {eps}-neighbourhood" if eps else "")
-    log.info("%s k=%d eps=%d delta=%d: %s", algorithm, k, eps, p.delta, entry)
-    params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "seed": p.seed,
+    log.info("%s k=%d eps=%d delta=%d (%s holes): %s", algorithm, k, eps, p.delta, p.holes, entry)
+    params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "holes": p.holes,
+              "seed": p.seed,
               "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})

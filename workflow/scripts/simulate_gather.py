@@ -13,7 +13,7 @@ def main(snakemake):
     table = pa.concat_tables([read_parquet(p, ROW_SCHEMA.names).select(ROW_SCHEMA.names)
                               .cast(ROW_SCHEMA) for p in paths])
     sim = snakemake.params.simulate
-    keys = ("worlds", "seed", "k", "eps", "delta", "extra_deltas", "phi", "algorithms", "optimum")
+    keys = ("worlds", "first_world", "seed", "k", "eps", "delta", "bounded_deltas", "phi", "algorithms", "optimum")
     write_parquet(table, snakemake.output[0], stage="simulate", params={key: sim[key] for key in keys},
                   inputs={p: p for p in paths})
 

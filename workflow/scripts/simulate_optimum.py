@@ -15,7 +15,7 @@ def main(snakemake):
     rows = []
     for source in snakemake.input:
         for w, world, ij in unbatch(read_parquet(source), source):
-            if w >= opt["worlds"]:
+            if w >= sim["first_world"] + opt["worlds"]:
                 continue
             new = optimum_rows(name, setting, w, world, ij, opt["window"], sim["algorithms"],
                                sim["k"], sim["eps"], sim["phi"], sim["seed"], opt["time_limit_s"],
@@ -25,7 +25,7 @@ def main(snakemake):
                      exact["poses"], exact["optimum_status"], exact["optimum"], exact["seconds"],
                      ", ".join(f"{r['algorithm']} {r['regions']}" for r in new if r is not exact))
             rows += new
-    keys = ("k", "eps", "phi", "algorithms", "seed", "optimum")
+    keys = ("k", "eps", "phi", "algorithms", "seed", "first_world", "optimum")
     inputs = {f"worlds_{i}": p for i, p in enumerate(snakemake.input)}
     write_parquet(rows_table(rows), snakemake.output[0], stage="simulate_optimum",
                   params={key: sim[key] for key in keys}, inputs=inputs)

@@ -26,7 +26,7 @@ def main(snakemake):
                     phi=sim["phi"])
     title = (f"setting {params.setting} ({plot['setting']}), world {plot['world']}: {plot['algorithm']}, "
              f"{len(dec)} regions, coverage {coverage(world, dec, sim['k'], sim['eps']):.2f} "
-             f"(k={sim['k']}, eps={sim['eps']}, delta={sim['delta']})")
+             f"(k={sim['k']}, eps={sim['eps']}, holes bounded by delta={sim['delta']})")
     fig = plot_world(world, geometry, dec, title=title)
     with atomic_path(snakemake.output[0]) as tmp:
         fig.savefig(tmp, format="png", dpi=110)

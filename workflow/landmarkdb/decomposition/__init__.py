@@ -4,11 +4,12 @@ Pure functions on :class:`landmarkdb.world.World`; no I/O.
 
 * :func:`decompose` with ``ALGORITHMS`` "A.1", "A.2", "A.3" (grow from seeds, ``growing``),
   "B.1", "B.2", "C" (shrink until k features, ``shrinking``), redundancy elimination
-  (``redundancy``) and the δ hole rule (``_cover.accept``).
+  (``redundancy``) and δ: bounded holes (default; every connected uncovered patch ≤ δ poses,
+  ``holes``) or the thesis's hole rule (``holes="thesis"``, ``_cover.accept``).
 * The ε reduction (``reduction``): :func:`shrink_visibility`, :func:`expand_regions`,
   :func:`shrink_regions`.
 * Bookkeeping for checks and other solvers: :func:`k_coverable`, :func:`coverage`,
-  :func:`check_decomposition`, and the set primitives of ``incidence`` (feature areas, common
+  :func:`check_decomposition`, :func:`hole_components`, :func:`largest_hole`, and the set primitives of ``incidence`` (feature areas, common
   features, connected components).
 
 Disconnected feature intersections in B.x and C keep the component with most unassigned poses
@@ -24,12 +25,14 @@ old code.
 from .check import check_decomposition
 from .coverage import coverage, k_coverable
 from .driver import ALGORITHMS, Algorithm, decompose, expand
+from .holes import HOLE_MODES, bound_holes, hole_components, largest_hole
 from .incidence import Incidence, area, common_features, components
 from .reduction import eps_covered, expand_regions, shrink_regions, shrink_visibility
 from .redundancy import eliminate_redundant
 
 __all__ = [
-    "ALGORITHMS", "Algorithm", "Incidence", "area", "check_decomposition", "common_features",
-    "components", "coverage", "decompose", "eliminate_redundant", "eps_covered", "expand",
-    "expand_regions", "k_coverable", "shrink_regions", "shrink_visibility",
+    "ALGORITHMS", "Algorithm", "HOLE_MODES", "Incidence", "area", "bound_holes",
+    "check_decomposition", "common_features", "components", "coverage", "decompose",
+    "eliminate_redundant", "eps_covered", "expand", "expand_regions", "hole_components",
+    "k_coverable", "largest_hole", "shrink_regions", "shrink_visibility",
 ]

@@ -10,7 +10,11 @@
 4. ε-overlap: every k-coverable pose v (|F̃_v| ≥ k on the ε-reduced instance) has N_ε(v) inside
    one region, unless v is a *permitted hole*.
 
-Permitted holes. The δ rule is a procedure, not a bound on hole size: hole groups from different
+Holes ``"bounded"`` (the default, ``holes``): every connected component of the uncovered k-coverable
+poses has at most δ poses, and ``Decomposition.holes`` lists exactly those components (with no
+``hole_features``; an empty list is not checked). A violation names the largest hole.
+
+Holes ``"thesis"``: the δ rule is a procedure, not a bound on hole size: hole groups from different
 rejected candidates can adjoin into large uncovered patches. What the procedure does guarantee,
 and what is checked, is a certificate per group, stored in ``Decomposition.holes`` and
 ``hole_features``: each uncovered k-coverable pose is listed in exactly one group; a group holds
@@ -27,6 +31,7 @@ from ..world import Decomposition, World
 from . import _kernels
 from .incidence import (Incidence, area, canonical_adjacency, canonical_visibility, components,
                         flatten)
+from .holes import check_holes
 from .params import check_delta, check_eps, check_k
 from .reduction import eps_covered, shrink_visibility
 
@@ -52,11 +57,11 @@ def _id_array_problem(a: np.ndarray, bound: int, size: int | None) -> str | None
     return None
 
 
-def _structure(dec: Decomposition, k: int, n: int, m: int) -> list[str]:
+def _structure(dec: Decomposition, k: int, n: int, m: int, thesis: bool) -> list[str]:
     errors: list[str] = []
     if len(dec.regions) != len(dec.features):
         return [f"{len(dec.regions)} regions but {len(dec.features)} landmarks"]
-    if len(dec.holes) != len(dec.hole_features):
+    if thesis and len(dec.holes) != len(dec.hole_features):
         return [f"{len(dec.holes)} hole groups but {len(dec.hole_features)} hole landmarks"]
     for kind, arrays, bound, size in (
         ("region", dec.regions, n, None), ("landmark", dec.features, m, k),
@@ -72,13 +77,16 @@ def _structure(dec: Decomposition, k: int, n: int, m: int) -> list[str]:
 
 
 def check_decomposition(
-    world: World, decomposition: Decomposition, k: int, eps: int = 0, delta: int = 0
+    world: World, decomposition: Decomposition, k: int, eps: int = 0, delta: int = 0,
+    holes: str = "bounded",
 ) -> list[str]:
-    """Problems with ``decomposition`` as a k-landmark, ε-overlapping, δ-relaxed solution."""
+    """Problems with ``decomposition`` as a k-landmark, ε-overlapping solution whose holes obey
+    δ in the sense of ``holes`` ("bounded" or "thesis", module docstring)."""
     k, eps, delta = check_k(k), check_eps(eps), check_delta(delta)
+    holes = check_holes(holes)
     n, m = world.n_poses, world.n_features
     dec = decomposition
-    errors = _structure(dec, k, n, m)
+    errors = _structure(dec, k, n, m, holes == "thesis")
     if errors:
         return errors
     adj = canonical_adjacency(world)
@@ -99,7 +107,27 @@ def check_decomposition(
     reduced = shrink_visibility(world, eps)
     need = np.diff(canonical_visibility(reduced).indptr) >= k
     uncovered = need & ~eps_covered(world, list(dec.regions), eps)
-    errors += _check_holes(reduced, dec, uncovered, delta)
+    if holes == "thesis":
+        return errors + _check_holes(reduced, dec, uncovered, delta)
+    return errors + _check_bounded(reduced, dec, uncovered, delta)
+
+
+def _check_bounded(reduced: World, dec: Decomposition, uncovered: np.ndarray,
+                   delta: int) -> list[str]:
+    errors: list[str] = []
+    parts = components(Incidence.from_world(reduced), np.flatnonzero(uncovered))
+    big = [len(c) for c in parts if len(c) > delta]
+    if big:
+        errors.append(f"{sum(big)} k-coverable poses not ε-covered by any region lie in holes "
+                      f"(connected uncovered patches) larger than delta={delta}: {len(big)} "
+                      f"holes, the largest has {max(big)} poses")
+    if dec.hole_features:
+        errors.append("bounded holes carry no hole landmarks, got "
+                      f"{len(dec.hole_features)}")
+    listed = sorted(h.tolist() for h in dec.holes)
+    if listed and listed != sorted(c.tolist() for c in parts):
+        errors.append(f"the {len(dec.holes)} listed holes are not the {len(parts)} connected "
+                      "components of the uncovered k-coverable poses")
     return errors
 
 

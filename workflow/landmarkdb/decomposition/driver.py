@@ -3,8 +3,14 @@
 ``decompose`` shrinks the visibility sets (SHRINK_VIS), runs one registered 0-MORDP algorithm on
 the reduced instance, removes redundant regions there (plain coverage is the right test on the
 0-instance; running it after B.2 is harmless and removes nothing, B.2 being already minimal), then
-dilates every region by ε (EXPAND_REGION). Hole groups found on the reduced instance are kept for
-the poses that the expanded regions still leave without an ε-ball inside a region.
+dilates every region by ε (EXPAND_REGION).
+
+``holes`` chooses what δ means (``holes``): "bounded" (default) runs the algorithm with the
+thesis's rule at δ and then bounds every connected hole to ≤ δ poses (``holes.bound_holes``: repair,
+then prune); the result's
+``holes`` are those components (on the original instance) and ``hole_features`` is empty.
+"thesis" applies the thesis's ACCEPT rule at δ; hole groups found on the reduced instance are kept
+for the poses that the expanded regions still leave without an ε-ball inside a region.
 
 ``ALGORITHMS`` maps a name to ``fn(world, k, delta, rng) -> Decomposition`` solving the
 0-instance ``world``; other solvers (e.g. an exact MILP) can be registered beside the thesis's six.
@@ -20,6 +26,7 @@ import numpy as np
 from ..errors import InputError
 from ..world import Decomposition, World
 from .growing import grow
+from .holes import bound_holes, check_holes, hole_components
 from .ours import sc_ls
 from .params import as_rng, check_delta, check_eps, check_k, check_phi
 from .reduction import eps_covered, expand_regions, shrink_visibility
@@ -47,10 +54,12 @@ def decompose(
     delta: int = 0,
     rng: np.random.Generator | int | None = None,
     phi: float = 0.85,
+    holes: str = "bounded",
 ) -> Decomposition:
     """An ε-overlapping decomposition of the k-coverable poses with k-feature landmarks.
 
-    ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is used by "C" only.
+    ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is used by "C" only;
+    ``holes`` is "bounded" or "thesis" (module docstring).
     """
     if algorithm not in ALGORITHMS:
         raise InputError("algorithm", f"unknown {algorithm!r}; choose from {', '.join(ALGORITHMS)}")
@@ -58,9 +67,15 @@ def decompose(
     solve = ALGORITHMS[algorithm]
     if algorithm == "C":
         solve = partial(shrink_c, phi=check_phi(phi))
+    holes = check_holes(holes)
+    rng = as_rng(rng)
     reduced = shrink_visibility(world, eps)
-    dec = eliminate_redundant(solve(reduced, k, delta, as_rng(rng)), world.n_poses)
-    return expand(world, dec, eps)
+    if holes == "thesis":
+        return expand(world, eliminate_redundant(solve(reduced, k, delta, rng), world.n_poses), eps)
+    dec = bound_holes(reduced, eliminate_redundant(solve(reduced, k, delta, rng), world.n_poses),
+                      k, delta, rng)
+    dec = expand(world, Decomposition(dec.regions, dec.features), eps)
+    return Decomposition(dec.regions, dec.features, hole_components(world, dec.regions, k, eps), [])
 
 
 def expand(world: World, decomposition: Decomposition, eps: int) -> Decomposition:

@@ -11,11 +11,24 @@ pose set (the subtree of P does not depend on the path to P); a hash collision, 
 N²/2^128 for N nodes, would only drop a subtree. Emitted sets that are strict subsets of another
 emitted set are then dropped: a minimum cover never needs a region contained in another candidate.
 
-MILP. Minimise Σ x_c subject to Σ_{c ∋ v} x_c ≥ 1 for every k-coverable pose v, x binary
-(``scipy.optimize.milp``, HiGHS) with a time limit; the status says honestly whether the optimum
-was proven. This is the δ = 0 problem (a complete cover of V_k): holes are not allowed, so the
-optimum is comparable with every algorithm run at δ = 0. For ε > 0 the reduced instance is solved
-and expanded (SPEC §1.6, the reduction preserves optimality).
+ε ≥ 1 on the original instance. What a region R contributes to an ε-overlapping decomposition is
+its ε-covered set C(R) = {v : N_ε(v) ⊆ R} (SHRINK_REGION), and C is monotone: R ⊆ K implies
+C(R) ⊆ C(K). Claim: the candidates above, built on the *original* visibility sets, with C(K) as
+their cover columns, contain a minimum ε-overlapping decomposition. Proof: take any optimal
+D = {R_1..R_d}; for each R_i pick L_i ⊆ common(R_i), |L_i| = k, and let K_i be the component of
+G[area(L_i)] containing the connected R_i (a superset of it), or an emitted candidate containing
+K_i (the search emits a superset of every such component, and dominance keeps a superset of every
+dropped set). Each K_i is valid (connected, L_i ⊆ common(K_i)), C(K_i) ⊇ C(R_i), so
+{K_1..K_d} is ε-overlapping on every pose D was, with d regions. Candidates whose C is a strict
+subset of another's C are dropped for the same reason. This is not the ε-reduced instance's
+optimum: there a region is connected in the *eroded* sense, and one valid region with a narrow neck
+(C(R) disconnected) has to be paid as two, so the reduced optimum can be larger (SPEC [U2]).
+
+MILP. Minimise Σ x_c subject to Σ_{c : v ∈ C(c)} x_c ≥ 1 for every k-coverable pose v (|F̃_v| ≥ k;
+such a v is always coverable: N_ε(v) lies in a component of the area of k features of F̃_v), x
+binary (``scipy.optimize.milp``, HiGHS) with a time limit; the status says honestly whether the
+optimum was proven. This is the δ = 0 problem (a complete cover of V_k): holes are not allowed, so
+the optimum is comparable with every algorithm run at δ = 0.
 """
 
 from __future__ import annotations
@@ -32,10 +45,9 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from ..errors import InputError
 from ..world import Decomposition, World
 from . import _kernels
-from .driver import expand
-from .incidence import Incidence, flatten
+from .incidence import Incidence, canonical_visibility, flatten
 from .params import check_eps, check_k
-from .reduction import shrink_visibility
+from .reduction import shrink_regions, shrink_visibility
 
 _KEY = types.UniTuple(types.uint64, 2)
 
@@ -230,7 +242,7 @@ def not_dominated(regions: list[np.ndarray], n_poses: int) -> np.ndarray:
 
 
 def candidate_regions(world: World, k: int, node_limit: int = 2_000_000) -> tuple[list[np.ndarray], bool]:
-    """The non-dominated components of k-feature intersections of a 0-instance.
+    """The non-dominated components of k-feature intersections of a world.
 
     Returns (sorted int64 pose arrays, complete); ``complete`` is False when the search stopped
     after ``node_limit`` nodes, in which case the family may miss candidates.
@@ -272,22 +284,23 @@ def _landmark(common: np.ndarray, area_sizes: np.ndarray, k: int) -> np.ndarray:
 def solve_exact(
     world: World, k: int, eps: int = 0, time_limit: float = 60.0, node_limit: int = 2_000_000
 ) -> ExactResult:
-    """A minimum complete ε-overlapping decomposition of the k-coverable poses (δ = 0)."""
+    """A minimum complete ε-overlapping decomposition of the k-coverable poses (δ = 0), solved on
+    the original instance (module docstring)."""
     k, eps = check_k(k), check_eps(eps)
     if not time_limit > 0:
         raise InputError("time_limit", f"must be > 0 seconds, got {time_limit!r}")
 
-    reduced = shrink_visibility(world, eps)
-    inc = Incidence.from_world(reduced)
-    need = inc.degrees >= k
+    inc = Incidence.from_world(world)
+    need = np.diff(canonical_visibility(shrink_visibility(world, eps)).indptr) >= k
     start = time.perf_counter()
-    cands, complete = candidate_regions(reduced, k, node_limit)
+    regions, complete = candidate_regions(world, k, node_limit)
+    cands, columns = _columns(world, regions, eps, need)
     cand_s = time.perf_counter() - start
     if not complete:
         return ExactResult(None, "candidate limit", None, None, len(cands), cand_s, 0.0)
     if not need.any():
         return ExactResult(Decomposition([], []), "optimal", 0, 0.0, 0, cand_s, 0.0)
-    ptr, flat = flatten(cands)
+    ptr, flat = flatten(columns)
     cover = sp.csr_array((np.ones(len(flat)), flat, ptr), shape=(len(cands), inc.n_poses)).T.tocsr()
     rows = np.flatnonzero(need)
     start = time.perf_counter()
@@ -309,6 +322,23 @@ def solve_exact(
             _kernels.common_of(region.astype(np.int32), inc.vis_ptr, inc.vis_idx), dtype=np.int64)
         regions.append(region)
         features.append(_landmark(common, area_sizes, k))
-    dec = expand(world, Decomposition(regions, features), eps)
     status = "optimal" if res.status == 0 else "time limit"
-    return ExactResult(dec, status, len(regions), bound, len(cands), cand_s, milp_s)
+    return ExactResult(Decomposition(regions, features), status, len(regions), bound, len(cands),
+                       cand_s, milp_s)
+
+
+def _columns(world: World, regions: list[np.ndarray], eps: int, need: np.ndarray
+             ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """(candidates, their ε-covered k-coverable poses), without candidates covering nothing and
+    those whose covered set is a strict subset of another's (or equals an earlier one's)."""
+    inner = [c[need[c]] for c in shrink_regions(world, regions, eps)]
+    seen: set[bytes] = set()
+    keep = []
+    for i, c in enumerate(inner):
+        key = c.tobytes()
+        if len(c) and key not in seen:
+            seen.add(key)
+            keep.append(i)
+    mask = not_dominated([inner[i] for i in keep], world.n_poses)
+    keep = [i for i, kept in zip(keep, mask) if kept]
+    return [regions[i] for i in keep], [inner[i] for i in keep]

@@ -362,7 +362,7 @@ def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
         n_coverable = int(coverable.sum())
         rows.append([s, algorithm, k, eps, e.get("delta"), e.get("regions"),
                      THESIS_REGIONS.get((algorithm, k, eps)), e.get("mean_region_poses"),
-                     e.get("features_used"), n_coverable, e.get("coverage"), e.get("holes"), seconds])
+                     e.get("features_used"), n_coverable, e.get("coverage"), e.get("holes"), e.get("largest_hole"), seconds])
         regions = region_poses(data.regions[s]) if s in data.regions else []
         title = (f"{algorithm}, k = {k}, eps = {eps}: {len(regions)} regions, "
                  f"{int(coverable.sum())} of {len(u['pose'])} poses k-coverable")
@@ -388,7 +388,7 @@ def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
         parts.append(h.table(
             ["setting", "algorithm", "k", "eps", "delta", "regions", "thesis regions",
              "mean poses per region", "features used", "k-coverable poses", "coverage", "holes",
-             "seconds"], rows,
+             "largest hole", "seconds"], rows,
             caption="Regions per setting (thesis: the 6 m × 3 m lab, B.2 with delta 3)"))
         if all(not e.get("regions") for e in entries.values()):
             parts.append(h.note(

@@ -1,5 +1,8 @@
 """How far the exact optimum (decomposition/exact.py) scales: square windows of simulated worlds.
 
+The optimum is solved on the original instance (eps-covered sets of valid regions), not the
+eps-reduced one.
+
 For each window side and setting, windows centred on a random pose of the first ``--worlds``
 worlds (as in the ``simulate`` target) are solved at k = 4, eps = 1, delta = 0 with a MILP time
 limit; printed per window: poses, candidates, seconds of the candidate search and of the MILP,

@@ -43,9 +43,13 @@ def test_simulate_target(tmp_path):
     table = pq.read_table(root / "data/sim/decompositions.parquet").to_pylist()
     whole = [r for r in table if r["instance"] == "world"]
     n_settings = len(sim["settings"])
-    assert len(whole) == n_settings * 2 * len(algorithms) * 2  # 2 worlds x algorithms x 2 deltas
-    assert {r["delta"] for r in whole} == {sim["delta"], 0}
-    assert all(r["coverage"] == 1.0 for r in whole if r["delta"] == 0)
+    runs = 1 + len(sim["bounded_deltas"])  # the thesis's rule at delta, bounded holes at each
+    assert len(whole) == n_settings * 2 * len(algorithms) * runs  # 2 worlds x algorithms x runs
+    assert {(r["delta"], r["holes"]) for r in whole} == {
+        (sim["delta"], "thesis"), *[(d, "bounded") for d in sim["bounded_deltas"]]}
+    assert {r["world"] for r in whole} == {sim["first_world"], sim["first_world"] + 1}
+    assert all(r["coverage"] == 1.0 and r["largest_hole"] == 0 for r in whole if r["delta"] == 0)
+    assert all(r["largest_hole"] <= r["delta"] for r in whole if r["holes"] == "bounded")
     assert all(r["regions"] > 0 and r["seconds"] > 0 for r in whole)
     windows = [r for r in table if r["instance"] == "window"]
     assert len(windows) == n_settings * (len(algorithms) + 1)
@@ -61,10 +65,12 @@ def test_simulate_target(tmp_path):
     b2 = metrics["settings"]["1"]["algorithms"]["B.2"]
     assert b2["regions_thesis"] == THESIS_REGIONS[1]["B.2"]
     mine = [r["regions"] for r in whole if r["setting_id"] == 1 and r["algorithm"] == "B.2"
-            and r["delta"] == sim["delta"]]
+            and r["delta"] == sim["delta"] and r["holes"] == "thesis"]
     assert b2["regions_mean"] == pytest.approx(sum(mine) / len(mine))
     assert metrics["optimum"]["windows"] == n_settings
     tables = (root / "reports/sim/tables.md").read_text()
     assert "Table 8.2" in tables and "Table 8.3" in tables and "Table 8.4" in tables
     assert "(112.63)" not in tables and "(112.6)" in tables  # thesis numbers beside ours
+    assert "### Holes bounded, delta = 9" in tables and "### Holes thesis, delta = 9" in tables
+    assert set(metrics["settings"]["1"]["bounded"]) == {str(d) for d in sim["bounded_deltas"]}
     assert (root / "reports/sim/world.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

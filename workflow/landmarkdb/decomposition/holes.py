@@ -7,9 +7,10 @@ uncovered k-coverable poses (a component of G[V_k \\ covered]). Two hole modes (
   with the thesis's rule at δ; then :func:`bound_holes` repairs: while a component has > δ poses it
   adds the region covering most of their poses, and prunes: it drops regions while every component
   stays ≤ δ, fewest uniquely covered poses first (the bound inside the removal loop). Starting
-  from a complete cover (δ = 0) instead was measured on tuning worlds 900–903 of each setting: about
-  the same for the six algorithms (±2 %), 5–9 % more regions for SC+LS, whose δ-aware local search
-  the complete start throws away.
+  from a complete cover (δ = 0) instead was measured on tuning worlds 900–903 of each setting
+  (``benchmarks/holes.py``, δ 3 and 9): within -4.3 % to +4.4 % for the six algorithms (rule start
+  fewer in 22, more in 21, equal in 5 of 48), 5–13 % more regions for SC+LS, whose δ-aware local
+  search the complete start throws away.
 * ``"thesis"`` ([D0] §5.5, SPEC §2.7): ACCEPT rejects a region that newly covers ≤ δ poses. This
   bounds each *rejected candidate's* group, not a hole: groups adjoin into patches of any size
   (issue 15: 20-pose holes at δ = 2 on a path). Kept, clearly named, so Table 8.2 is reproducible.

@@ -34,11 +34,15 @@ def _fixed(value: float | None, decimals: int) -> str:
 def _matrix(metrics: dict, field: str, thesis_field: str | None = None, block: str | None = None,
             decimals: int = 1) -> str:
     """Settings x algorithms table of one field with ``decimals`` decimals; with ``thesis_field``
-    each cell is 'ours (thesis)'; ``block`` picks another delta's results (``other_deltas``)."""
+    each cell is 'ours (thesis)'; ``block`` picks another delta's results (``other_deltas``), or
+    with the prefix "bounded:" a bounded-holes run (``bounded``)."""
     algs = _algorithms(metrics)
     rows = []
     for sid, s in _settings(metrics):
-        source = s.get("other_deltas", {}).get(block, {}) if block else s
+        if block and block.startswith("bounded:"):
+            source = s.get("bounded", {}).get(block.removeprefix("bounded:"), {})
+        else:
+            source = s.get("other_deltas", {}).get(block, {}) if block else s
         cells = []
         for a in algs:
             e = source.get("algorithms", {}).get(a, {})
@@ -119,6 +123,12 @@ def build_sim_report(metrics: dict, world_png: bytes | None, benchmarks: Mapping
     for d in deltas:
         more += h.heading(f"Mean regions at delta = {d}") + _matrix(metrics, "regions_mean", block=d)
         more += h.heading(f"Coverage at delta = {d}") + _matrix(metrics, "coverage_mean", block=d, decimals=3)
+    for d in sorted({d for _, s in settings for d in s.get("bounded", {})}, key=int):
+        block = f"bounded:{d}"
+        more += (h.heading(f"Holes bounded by delta = {d}: mean regions, coverage, mean largest hole")
+                 + _matrix(metrics, "regions_mean", block=block)
+                 + _matrix(metrics, "coverage_mean", block=block, decimals=3)
+                 + _matrix(metrics, "largest_hole_mean", block=block))
     parts.append(h.Section("more", "Coverage, features, seconds", more))
 
     versus = []

@@ -188,7 +188,7 @@ regions:
 #   settings 1-2 and 3-4 share.
 # * obstacle shapes and sizes and the clearance: plausible indoor values, not tuned.
 simulate:
-  worlds: 60                  # random worlds per setting (thesis: 300)
+  worlds: 20                  # random worlds per setting (thesis: 300)
   first_world: 1000           # reported worlds are first_world .. first_world + worlds - 1. Held
                               # out: tuning (calibration, algorithm parameters) uses indices < 1000
                               # only (benchmarks/simulator_calibration.py: 0-49 and seed 4242;
@@ -205,7 +205,7 @@ simulate:
   bounded_deltas: [0, 3, 9]   # every algorithm also runs with bounded holes (every connected
                               # uncovered patch <= delta poses) at each (0: complete cover,
                               # comparable with the optimum)
-  worlds_per_chunk: 50        # worlds generated and decomposed per job (parallelism; >= 1)
+  worlds_per_chunk: 10        # worlds generated and decomposed per job (parallelism; >= 1)
   optimum:                    # exact minimum (MILP over all candidate regions, delta 0) on windows:
                               # whole worlds are far too large, so each of the first worlds gives the
                               # poses inside one random square window (visibility sets unchanged)

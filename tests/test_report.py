@@ -90,7 +90,8 @@ def test_full_report_shows_every_section_with_its_numbers(full):
         s = f"{e['algorithm']}_k{e['k']}_e{e['eps']}"
         regions, landmarks = _table_rows(page, s)  # the regions table, then the landmarks table
         assert regions[4] == h.fmt(e["regions"]) and regions[9] == h.fmt(e["coverage"])
-        assert regions[11] == h.fmt(data.benchmarks[f"regions/{s}.tsv"])
+        assert regions[11] == h.fmt(e["largest_hole"]) and e["largest_hole"] <= e["delta"]
+        assert regions[12] == h.fmt(data.benchmarks[f"regions/{s}.tsv"])
         lm = data.metrics["landmarks"][s]
         assert landmarks[:2] == [h.fmt(lm["regions"]), h.fmt(lm["features"])]
         assert landmarks[5] == h.percent(lm["feature_ratio"])

@@ -220,9 +220,12 @@ def _fair_tables(metrics: dict) -> list[str]:
             out.append(f"| {sid} ({s['name']}) | "
                        + " | ".join(_fair(block["algorithms"][a]) for a in algs)
                        + f" | {versus} |")
-        secs = [f"{sid}: {pick(s)['algorithms'][OURS]['seconds_median'] / pick(s)['algorithms'][REFERENCE]['seconds_median']:.2f}"
-                for sid, s in settings.items()
-                if OURS in pick(s)["algorithms"] and REFERENCE in pick(s)["algorithms"]]
+        secs = []
+        for sid, s in settings.items():
+            algs_s = pick(s)["algorithms"]
+            if OURS in algs_s and REFERENCE in algs_s and algs_s[REFERENCE]["seconds_median"]:
+                ratio = algs_s[OURS]["seconds_median"] / algs_s[REFERENCE]["seconds_median"]
+                secs.append(f"{sid}: {ratio:.2f}")
         if secs:
             out += ["", f"Median CPU seconds {OURS} / {REFERENCE} per setting: " + ", ".join(secs)]
         out.append("")

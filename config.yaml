@@ -79,12 +79,21 @@ features:
     edge_threshold: 10.0      # principal-curvature ratio threshold (Lowe: 10)
     sigma: 1.6                # Gaussian blur of the first octave (px)
 
-# --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j --------
+# --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j, or a graph
+# built from the poses' positions for captures without grid indices (landmarkdb/pose_graph.py) ----
 pose_graph:
-  connectivity: 4             # adjacent grid cells: 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
-  snap_spacing: 0.25          # for a poses.csv without grid_i, grid_j: each pose's x, y is rounded to a grid
-                              # of this spacing with origin at the minimum x, y (m); two poses in one
-                              # cell stop the run. Ignored when poses.csv gives grid indices.
+  graph: auto                 # auto: the grid when poses.csv gives grid indices (or snap_spacing is set),
+                              # else rng; grid: always the grid (needs grid indices or snap_spacing);
+                              # rng: relative neighbourhood graph of the positions (connected; on a
+                              # square grid exactly its 4-connected grid); knn: each pose to its knn
+                              # nearest; radius: poses within radius x the median neighbour spacing
+  connectivity: 4             # grid graph: adjacent cells 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
+  snap_spacing: null          # for a poses.csv without grid_i, grid_j: null joins the poses by position
+                              # (graph above); a number rounds each pose's x, y to a grid of this spacing
+                              # with origin at the minimum x, y (m; two poses in one cell stop the run).
+                              # Ignored when poses.csv gives grid indices.
+  knn: 4                      # graph knn: neighbours per pose (the graph is their symmetric union)
+  radius: 1.5                 # graph radius: join poses within this multiple of the median neighbour spacing
 
 # --- Stage "classes": feature equivalence classes (thesis Algorithm 6.3, SPEC §3.8) -------------
 # A pose's image features are the union over its images. Features of poses at most eps hops

@@ -13,6 +13,7 @@ import pyarrow as pa
 from landmarkdb import quaternion as quat
 from landmarkdb.decomposition import decompose
 from landmarkdb.filtering import FilterParams, filter_visibility
+from landmarkdb.pose_graph import grid_adjacency
 from landmarkdb.regions import regions_table, summary, visibility_world
 from landmarkdb.report import ReportData
 
@@ -80,7 +81,7 @@ def synthetic_data(ni: int = 10, nj: int = 6, n_classes: int = 60, seed: int = 0
                  "thesis": {"classes_before": 897, "classes_after": 554, "region_poses_mean": 33,
                             "region_poses_median": 23}}
 
-    world, classes = visibility_world(gi, gj, np.c_[x, y], res["pose_index"], res["class"], 4)
+    world, classes = visibility_world(grid_adjacency(gi, gj, 4), np.c_[x, y], res["pose_index"], res["class"])
     regions, decomposition, landmarks = {}, [], {}
     for k, eps in settings:
         dec = decompose(world, "B.2", k, eps, delta, np.random.default_rng(0))

@@ -8,9 +8,10 @@ import pytest
 
 from landmarkdb.camera import Camera
 from landmarkdb.capture import plan
-from landmarkdb.dataset import (camera_to_yaml, check_images, has_grid_indices, poses_to_csv,
+from landmarkdb.dataset import (camera_to_yaml, check_images, check_pose_graph, unique_poses, has_grid_indices, poses_to_csv,
                                 read_camera, read_gray, read_poses)
 from landmarkdb.errors import InputError
+from landmarkdb.pose_graph import PositionGraph
 
 HEADER = "image,pose,grid_i,grid_j,x,y,yaw_deg\n"
 
@@ -152,7 +153,7 @@ def test_empty_grid_columns_count_as_absent(tmp_path):
     ("a.png,0,1.0,2.0,0\nb.png,1,1.1,2.0,0\n", 0.25,
      "poses 0 at (1, 2) and 1 at (1.1, 2) snap to one grid cell (0, 0) at "
      "pose_graph.snap_spacing 0.25 m"),
-    ("a.png,0,1.0,2.0,0\n", None, "no grid indices (columns grid_i, grid_j): set pose_graph.snap_spacing"),
+    ("a.png,0,1.0,2.0,0\nb.png,0,1.5,2.0,90\n", None, "pose 0 has other grid indices or position"),
     ("a.png,0,1.0,2.0,0\nb.png,0,1.5,2.0,90\n", 0.25, "pose 0 has other grid indices or position"),
 ])
 def test_bad_poses_without_grid_indices(tmp_path, body, spacing, needle):
@@ -164,3 +165,16 @@ def test_bad_poses_without_grid_indices(tmp_path, body, spacing, needle):
 def test_partly_empty_grid_column_is_an_error(tmp_path):
     with pytest.raises(InputError, match="line 3: column 'grid_i' must be an integer, got ''"):
         read_poses(write(tmp_path, HEADER + "a.png,0,0,0,0,0,0\nb.png,1,,0,1,0,0\n"), snap_spacing=1.0)
+
+
+def test_poses_without_grid_indices_keep_null_grid_and_need_a_position_graph(tmp_path):
+    p = write(tmp_path, NO_GRID + "a.png,0,0.0,0.0,0\nb.png,1,1.7,0.2,0\nc.png,2,3.1,0.9,0\n")
+    poses = read_poses(p)
+    assert poses.column("grid_i").null_count == 3 and unique_poses(poses)["grid_i"] is None
+    check_pose_graph(poses, 4, p, PositionGraph("rng"))  # a curve: every pose has a neighbour
+    with pytest.raises(InputError, match="pose_graph.graph is grid: give them, set "
+                                         "pose_graph.snap_spacing"):
+        check_pose_graph(poses, 4, p, None)
+    with pytest.raises(InputError, match=r"line 2: pose 0 at \(0, 0\) has no neighbour in the radius "
+                                         r"pose graph .*raise pose_graph.radius \(now 0.5\)"):
+        check_pose_graph(poses, 4, p, PositionGraph("radius", radius=0.5))

@@ -8,6 +8,7 @@ import pyarrow as pa
 from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.features import DESCRIPTOR_SIZE, features_table
 from landmarkdb.landmarks import build, observations, representative
+from landmarkdb.pose_graph import grid_adjacency
 from landmarkdb.regions import regions_table, summary, visibility_world
 
 
@@ -23,7 +24,7 @@ def test_visibility_world_and_regions_table_use_dataset_ids():
     left = np.flatnonzero(gi < 2)
     pose_index = np.r_[np.arange(12), np.arange(12), left]
     class_id = np.r_[np.full(12, 100), np.full(12, 300), np.full(len(left), 200)]
-    world, classes = visibility_world(gi, gj, np.c_[gi, gj] * 0.25, pose_index, class_id, 4)
+    world, classes = visibility_world(grid_adjacency(gi, gj, 4), np.c_[gi, gj] * 0.25, pose_index, class_id)
     assert classes.tolist() == [100, 200, 300] and world.visibility.shape == (12, 3)
     dec = decompose(world, "B.2", k=2)
     assert check_decomposition(world, dec, 2, 0, 0) == []

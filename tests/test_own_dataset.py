@@ -15,7 +15,8 @@ import pyarrow.parquet as pq
 import yaml
 
 from landmarkdb.artifacts import read_provenance
-from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.pose_graph import PositionGraph, grid_adjacency, position_adjacency
 
 
 def test_own_dataset_without_grid_indices_runs_to_the_report(tiny_run, config, tmp_path):
@@ -49,14 +50,16 @@ def test_own_dataset_without_grid_indices_runs_to_the_report(tiny_run, config, t
                          env={**os.environ, "PYTHONPATH": str(root / "workflow")})
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
 
-    spacing = config["pose_graph"]["snap_spacing"]
-    snapped = read_poses(mine / "poses.csv", spacing)
-    grid = {renamed[n]: (i, j) for n, i, j in zip(*(snapped.column(c).to_pylist()
-                                                     for c in ("image", "grid_i", "grid_j")))}
-    assert grid == {n: (i, j) for n, i, j in zip(*(src.column(c).to_pylist()
-                                                   for c in ("image", "grid_i", "grid_j")))}
+    # Without grid indices the default pose graph joins the poses by position (pose_graph.graph
+    # auto -> rng); on room-tiny's grid positions that is its 4-connected grid.
+    assert config["pose_graph"]["graph"] == "auto" and config["pose_graph"]["snap_spacing"] is None
+    assert read_poses(mine / "poses.csv").column("grid_i").null_count == len(rows) - 1
+    up = unique_poses(src)
+    assert (position_adjacency(np.c_[up["x"], up["y"]], PositionGraph("rng"))
+            != grid_adjacency(up["grid_i"], up["grid_j"], 4)).nnz == 0
     data = mine
-    assert read_provenance(data / "classes.parquet")["params"]["snap_spacing"] == spacing
+    for name in ("classes.parquet", "visibility_filtered.parquet", "regions/B.2_k4_e1.parquet"):
+        assert read_provenance(data / name)["params"]["pose_graph"] == {"kind": "rng"}
     ours = pq.read_table(data / "features.parquet", columns=["image"]).column("image").to_pylist()
     theirs = pq.read_table(tiny / "features.parquet", columns=["image"]).column("image").to_pylist()
     count = lambda names: dict(zip(*np.unique(names, return_counts=True)))  # noqa: E731

@@ -14,7 +14,7 @@ from .dataset import unique_poses
 from .equivalence import REASONS, Classes, Matches
 from .errors import InputError
 from .features import DESCRIPTOR_SIZE, descriptors
-from .pose_graph import grid_adjacency
+from .pose_graph import PositionGraph, pose_adjacency
 
 MATCHES_SCHEMA = pa.schema([
     ("f", pa.int64()),  # feature row in features.parquet
@@ -33,10 +33,13 @@ CLASSES_SCHEMA = pa.schema([
 VISIBILITY_SCHEMA = pa.schema([("pose", pa.int32()), ("class", pa.int32())])
 
 
-def pose_graph(poses: pa.Table, connectivity: int) -> tuple[np.ndarray, sp.csr_array]:
-    """Sorted unique pose ids of a poses table and their grid adjacency."""
+def pose_graph(poses: pa.Table, connectivity: int, graph: PositionGraph | None = None
+               ) -> tuple[np.ndarray, sp.csr_array]:
+    """Sorted unique pose ids of a poses table and their adjacency: the grid of ``connectivity``,
+    or the position graph ``graph``."""
     up = unique_poses(poses)
-    return up["pose"].astype(np.int64), grid_adjacency(up["grid_i"], up["grid_j"], connectivity)
+    adjacency = pose_adjacency(up["grid_i"], up["grid_j"], np.c_[up["x"], up["y"]], connectivity, graph)
+    return up["pose"].astype(np.int64), adjacency
 
 
 def feature_image_rows(feature_image: np.ndarray, poses: pa.Table, source: str) -> np.ndarray:

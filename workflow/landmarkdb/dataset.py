@@ -19,7 +19,7 @@ import yaml
 
 from .camera import Camera
 from .errors import InputError
-from .pose_graph import grid_adjacency, snap_to_grid
+from .pose_graph import PositionGraph, pose_adjacency, snap_to_grid
 
 POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
 GRID_COLUMNS = ("grid_i", "grid_j")  # optional in poses.csv: else snapped from x, y
@@ -50,6 +50,8 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
     Grid indices are optional: without columns grid_i, grid_j (or with both empty in every row)
     each pose's x, y is snapped to a grid of ``snap_spacing`` metres whose origin is the minimum
     x, y (:func:`pose_graph.snap_to_grid`). Two poses snapping to one cell are an InputError.
+    Without grid indices and with ``snap_spacing`` None, grid_i and grid_j stay null: the pose
+    graph is then built from the positions (:func:`pose_graph.position_adjacency`).
     """
     p = Path(path)
     if not p.is_file():
@@ -65,9 +67,6 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
     if not rows:
         raise InputError(p, "no rows: the dataset is empty")
     snapped = not _grid_given(p, header, rows)
-    if snapped and snap_spacing is None:
-        raise InputError(p, "no grid indices (columns grid_i, grid_j): set pose_graph.snap_spacing "
-                            "to snap the poses' x, y to a grid")
     data: dict[str, list] = {c: [] for c in POSES_COLUMNS}
     for n, row in enumerate(rows, start=2):  # line 1 is the header
         name = (row["image"] or "").strip()
@@ -87,7 +86,9 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
             if not math.isfinite(v):
                 raise InputError(p, f"line {n}: column '{c}' is not finite ({row[c]!r})")
             data[c].append(v)
-    if snapped:
+    if snapped and snap_spacing is None:
+        data["grid_i"] = data["grid_j"] = [None] * len(rows)
+    elif snapped:
         pose = np.asarray(data["pose"])
         _, first, index = np.unique(pose, return_index=True, return_inverse=True)
         cells = snap_to_grid(np.c_[data["x"], data["y"]][first], snap_spacing)[index]
@@ -95,6 +96,11 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
     table = pa.table(data, schema=POSES_SCHEMA)
     _check_consistency(p, table, snap_spacing if snapped else None)
     return table
+
+
+def has_grid(table: pa.Table) -> bool:
+    """The poses table has grid indices (given or snapped), so its pose graph can be the grid."""
+    return table.column("grid_i").null_count == 0
 
 
 def _grid_given(p: Path, header: list[str], rows: list[dict]) -> bool:
@@ -124,6 +130,9 @@ def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = No
             raise InputError(p, f"line {n}: image {name!r} is listed twice (first on line {seen[name]})")
         seen[name] = n
     pose = np.asarray(table.column("pose"))
+    if not has_grid(table):  # positions only: check one position per pose (each its own cell)
+        table = table.set_column(2, "grid_i", pa.array(np.zeros(len(pose)), pa.int32())) \
+                     .set_column(3, "grid_j", pa.array(pose, pa.int32()))
     cell = np.c_[table.column("grid_i"), table.column("grid_j"), table.column("x"), table.column("y")]
     order = np.argsort(pose, kind="stable")
     first = {}
@@ -148,34 +157,55 @@ def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = No
         cells[c] = key
 
 
-def check_pose_graph(poses: pa.Table, connectivity: int, source: str | os.PathLike) -> None:
-    """Every pose has a grid neighbour (unless it is the only pose).
+def check_pose_graph(poses: pa.Table, connectivity: int, source: str | os.PathLike,
+                     graph: PositionGraph | None = None) -> None:
+    """Every pose has a neighbour in the pose graph (unless it is the only pose): the grid of
+    ``connectivity``, or the position graph ``graph``.
 
     An isolated pose can never share a region with another pose, and in practice it is a typo in
     grid_i/grid_j; a single-pose dataset is valid.
     """
+    if graph is None and not has_grid(poses):
+        raise InputError(source, "no grid indices (columns grid_i, grid_j) but pose_graph.graph is "
+                                 "grid: give them, set pose_graph.snap_spacing to snap x, y to a grid, "
+                                 "or set pose_graph.graph to auto to join the poses by position")
     up = unique_poses(poses)
     if len(up["pose"]) < 2:
         return
-    degree = grid_adjacency(up["grid_i"], up["grid_j"], connectivity).sum(axis=1)
+    xy = np.c_[up["x"], up["y"]]
+    degree = pose_adjacency(up["grid_i"], up["grid_j"], xy, connectivity, graph).sum(axis=1)
     alone = np.flatnonzero(degree == 0)
     if len(alone):
         k = int(alone[0])
         line = int(np.flatnonzero(np.asarray(poses.column("pose")) == up["pose"][k])[0]) + 2
         more = f" (and {len(alone) - 1} more such poses)" if len(alone) > 1 else ""
+        if graph is not None:
+            raise InputError(source, f"line {line}: pose {up['pose'][k]} at ({xy[k, 0]:g}, {xy[k, 1]:g}) "
+                                     f"has no neighbour in the {graph.kind} pose graph{more}: raise "
+                                     f"pose_graph.{_GRAPH_SETTING[graph.kind]} (now "
+                                     f"{getattr(graph, _GRAPH_SETTING[graph.kind])}) or set "
+                                     "pose_graph.graph to rng (always connected)")
         raise InputError(source, f"line {line}: pose {up['pose'][k]} at grid cell "
                                  f"({up['grid_i'][k]}, {up['grid_j'][k]}) has no neighbour in the "
                                  f"{connectivity}-connected pose graph{more}; check its grid_i, grid_j "
-                                 "(or x, y where they are snapped to the grid)")
+                                 "(or x, y where they are snapped to the grid, at pose_graph.snap_spacing), "
+                                 "or leave the grid indices out and pose_graph.snap_spacing null to join "
+                                 "the poses by position (pose_graph.graph auto)")
+
+
+_GRAPH_SETTING = {"knn": "k", "radius": "radius"}  # position graph -> its size setting
 
 
 def unique_poses(table: pa.Table) -> dict[str, np.ndarray]:
-    """One entry per pose, sorted by pose id: pose, grid_i, grid_j, x, y."""
+    """One entry per pose, sorted by pose id: pose, grid_i, grid_j, x, y (grid_i and grid_j are
+    None for a table without grid indices, see :func:`has_grid`)."""
     pose = np.asarray(table.column("pose"))
     ids, first = np.unique(pose, return_index=True)
+    grid = has_grid(table)
     return {
         "pose": ids,
-        **{c: np.asarray(table.column(c))[first] for c in ("grid_i", "grid_j", "x", "y")},
+        **{c: np.asarray(table.column(c))[first] if grid else None for c in GRID_COLUMNS},
+        **{c: np.asarray(table.column(c))[first] for c in ("x", "y")},
     }
 
 
@@ -276,13 +306,15 @@ def probe_image(path: str | os.PathLike, camera: Camera, verify: bool = True) ->
 
 def read_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
                  images_dir: str | os.PathLike, connectivity: int,
-                 snap_spacing: float | None = None) -> tuple[pa.Table, Camera]:
+                 snap_spacing: float | None = None, graph: PositionGraph | None = None
+                 ) -> tuple[pa.Table, Camera]:
     """Read and validate a whole dataset before any work: poses.csv, camera.yaml, the pose graph,
     the images/ folder against poses.csv, and every image's header (:func:`probe_image` without
-    ``verify``: type and size). ``snap_spacing``: as for :func:`read_poses`."""
+    ``verify``: type and size). ``snap_spacing``: as for :func:`read_poses`; ``graph``: as for
+    :func:`check_pose_graph`."""
     poses = read_poses(poses_path, snap_spacing)
     camera = read_camera(camera_path)
-    check_pose_graph(poses, connectivity, poses_path)
+    check_pose_graph(poses, connectivity, poses_path, graph)
     check_images(poses, images_dir, poses_path)
     for name in poses.column("image").to_pylist():
         probe_image(Path(images_dir) / name, camera, verify=False)

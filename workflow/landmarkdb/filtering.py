@@ -14,7 +14,8 @@ region built from it. Per class c with area A_c (poses on the floor grid):
 5. drop c if nothing is left.
 
 All classes are processed at once as a stack of boolean grid images with scipy.ndimage, whose
-structuring elements never connect two classes.
+structuring elements never connect two classes. Datasets without a grid (a pose graph built from
+positions) take the graph-native rules at the end of this module, which reduce to these on a grid.
 """
 
 from __future__ import annotations
@@ -22,7 +23,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from scipy import ndimage
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import ConvexHull, QhullError
 
 _EIGHT = np.ones((3, 3), bool)
 _FOUR = ndimage.generate_binary_structure(2, 1)
@@ -145,3 +149,132 @@ def filter_visibility(grid_i: np.ndarray, grid_j: np.ndarray, pose_index: np.nda
         "area_after": after[0], "components_after": after[1], "holes_after": after[2],
         "reason": reason.astype(str),
     }
+
+
+# --- The same rules on a general pose graph (captures without grid indices; issue 14) ----------
+# A class's area K is a set of graph vertices. Step 2 takes the largest connected component of the
+# subgraph K induces (ties: the component holding the lowest pose index). Step 3's block becomes a
+# pose v of K whose closed ``block // 2``-hop ball lies inside K and holds >= ``block_poses`` poses
+# (on the 8-connected grid with block_poses = block^2 that is exactly a block x block square centred
+# at v). Step 4 keeps a pose p of K if p (with trim_include_self) or a neighbour q has at least
+# ``trim_counts[q]`` of its graph neighbours in K (on the 8-grid with 7 everywhere: the grid rule).
+# Defaults for a position graph: block_poses = 1 + the median degree (a pose with a typical number
+# of neighbours, all of them seeing the class: three consecutive poses on a chain; 1 for block 1) and trim_counts =
+# ceil(trim_min_neighbours / 8 x degree) (the grid's fraction 7 of 8 of each pose's own neighbours).
+
+
+def graph_defaults(adjacency: sp.csr_array, params: FilterParams) -> tuple[int, np.ndarray]:
+    """(block_poses, trim_counts) of a position graph (see the comment above)."""
+    degree = np.asarray(adjacency.sum(axis=1)).ravel()
+    block_poses = 1 + int(np.median(degree)) if len(degree) and params.block > 1 else 1
+    return block_poses, np.ceil(params.trim_min_neighbours / 8 * degree - 1e-9).astype(np.int64)
+
+
+def _largest_components(areas: np.ndarray, adjacency: sp.csr_array) -> tuple[np.ndarray, np.ndarray]:
+    """(each class's largest connected component, its number of components), on the graph."""
+    out = np.zeros_like(areas)
+    count = np.zeros(len(areas), np.int64)
+    for c, row in enumerate(areas):
+        idx = np.flatnonzero(row)
+        if not len(idx):
+            continue
+        n, labels = connected_components(adjacency[idx][:, idx], directed=False)
+        sizes = np.bincount(labels, minlength=n)
+        out[c, idx[labels == np.argmax(sizes)]] = True  # labels follow the lowest index: ties too
+        count[c] = n
+    return out, count
+
+
+def graph_holes(areas: np.ndarray, adjacency: sp.csr_array, boundary: np.ndarray) -> np.ndarray:
+    """Per class: connected sets of poses outside its area that hold no ``boundary`` pose."""
+    holes = np.zeros(len(areas), np.int64)
+    for c, row in enumerate(areas):
+        idx = np.flatnonzero(~row)
+        if not len(idx) or not row.any():
+            continue
+        n, labels = connected_components(adjacency[idx][:, idx], directed=False)
+        touches = np.bincount(labels, weights=boundary[idx], minlength=n) > 0
+        holes[c] = np.count_nonzero(~touches)
+    return holes
+
+
+def capture_boundary(xy: np.ndarray) -> np.ndarray:
+    """Poses on the convex hull of the positions (vertices and edges); all of them when the
+    positions are collinear (a chain has no inside, so no holes)."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    try:
+        eq = ConvexHull(xy).equations
+    except (QhullError, ValueError):
+        return np.ones(len(xy), bool)
+    extent = np.ptp(xy, axis=0).max()
+    return (xy @ eq[:, :2].T + eq[:, 2]).max(axis=1) >= -1e-9 * extent
+
+
+def filter_graph_areas(areas: np.ndarray, adjacency: sp.csr_array, params: FilterParams,
+                       block_poses: int, trim_counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Filtered areas (classes x poses, bool) and drop reasons on a pose graph (comment above)."""
+    a = sp.csr_array(adjacency, dtype=np.int64)
+    n = a.shape[0]
+    reason = np.full(len(areas), "", dtype=object)
+    small = areas.sum(axis=1) < params.min_poses
+    reason[small] = "fewer_poses"
+    comp, _ = _largest_components(areas & ~small[:, None], adjacency)
+    ball = sp.eye_array(n, dtype=np.int64, format="csr")
+    for _ in range(params.block // 2):
+        ball = ((ball + ball @ a) > 0).astype(np.int64)
+    size = np.asarray(ball.sum(axis=0)).ravel()
+    inside = (ball.T @ comp.T.astype(np.int64)).T  # poses of each ball inside K
+    block = comp & (inside == size) & (size >= block_poses)
+    no_block = ~small & ~block.any(axis=1)
+    reason[no_block] = "no_block"
+    comp[no_block] = False
+    count = (a @ comp.T.astype(np.int64)).T
+    good = (count >= np.asarray(trim_counts)[None, :]) & (np.asarray(trim_counts)[None, :] > 0)
+    reach = a + sp.eye_array(n, dtype=np.int64, format="csr") if params.trim_include_self else a
+    trimmed = comp & ((reach @ good.T.astype(np.int64)).T > 0)
+    empty = (reason == "") & ~trimmed.any(axis=1)
+    reason[empty] = "trimmed_away"
+    return trimmed, reason
+
+
+def filter_visibility_graph(adjacency: sp.csr_array, xy: np.ndarray, pose_index: np.ndarray,
+                            class_id: np.ndarray, params: FilterParams) -> dict[str, np.ndarray]:
+    """:func:`filter_visibility` on a position pose graph (``adjacency`` over the poses at ``xy``;
+    holes: complement components away from the capture's convex hull)."""
+    classes, class_index = np.unique(np.asarray(class_id), return_inverse=True)
+    n = adjacency.shape[0]
+    areas = np.zeros((len(classes), n), bool)
+    areas[class_index, np.asarray(pose_index)] = True
+    block_poses, trim_counts = graph_defaults(adjacency, params)
+    kept, reason = filter_graph_areas(areas, adjacency, params, block_poses, trim_counts)
+    boundary = capture_boundary(xy)
+    stats = {}
+    for when, grid in (("before", areas), ("after", kept)):
+        stats[f"area_{when}"] = grid.sum(axis=1)
+        stats[f"components_{when}"] = _largest_components(grid, adjacency)[1]
+        stats[f"holes_{when}"] = graph_holes(grid, adjacency, boundary)
+    c, p = np.nonzero(kept)
+    order = np.lexsort((classes[c], p))
+    return {"pose_index": p[order], "class": classes[c][order], "stats_class": classes, **stats,
+            "reason": reason.astype(str)}
+
+
+def nothing_left_message(reason: np.ndarray, area_before: np.ndarray, params: FilterParams,
+                         n_poses: int) -> str:
+    """One line for a filter that kept no class: which rule removed them, the setting to change
+    and its current value."""
+    reasons, counts = np.unique(np.asarray(reason), return_counts=True)
+    worst = dict(zip(reasons.tolist(), counts.tolist()))
+    few = np.asarray(reason) == "fewer_poses"
+    largest = int(np.max(area_before[few])) if few.any() else 0
+    hints = {
+        "fewer_poses": f"filter.min_poses is {params.min_poses} but the largest class is seen from "
+                       f"{largest} of the capture's {n_poses} poses: lower filter.min_poses",
+        "no_block": f"no class's area holds a complete block (filter.block is {params.block}): lower "
+                    "filter.block (1 switches the rule off)",
+        "trimmed_away": f"convexity trimming removed every area (filter.trim_min_neighbours is "
+                        f"{params.trim_min_neighbours}): lower it",
+    }
+    main = max(worst, key=worst.get)
+    done = ", ".join(f"{n} {r}" for r, n in worst.items())
+    return f"filtering kept no class of {len(reason)} ({done}); {hints.get(main, '')}"

@@ -1,10 +1,17 @@
-"""The pose graph G of a dataset: grid adjacency and graph distances (SPEC §0)."""
+"""The pose graph G of a dataset (SPEC §0): grid adjacency, position graphs and graph distances.
+
+A dataset whose poses.csv gives grid indices has the grid graph of ``pose_graph.connectivity``;
+one without them has a graph built from the poses' positions (:class:`PositionGraph`).
+"""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import Delaunay, QhullError, cKDTree
 
 _OFFSETS = {
     4: [(1, 0), (0, 1)],
@@ -84,3 +91,116 @@ def pairs_within(adjacency: sp.csr_array, eps: int, chunk: int = 1024) -> np.nda
     if not out:
         return np.empty((0, 2), dtype=np.int64)
     return np.concatenate(out).astype(np.int64)
+
+
+# --- Position graphs: a pose graph for captures without grid indices (issue 14) ----------------
+POSITION_GRAPHS = ("rng", "knn", "radius")
+
+
+@dataclass(frozen=True)
+class PositionGraph:
+    """How to join poses by their positions: ``kind`` rng (relative neighbourhood graph), knn
+    (each pose to its ``k`` nearest, symmetrised) or radius (poses within ``radius`` times the
+    median neighbour spacing)."""
+
+    kind: str = "rng"
+    k: int = 4
+    radius: float = 1.5
+
+    def __post_init__(self):
+        if self.kind not in POSITION_GRAPHS:
+            raise ValueError(f"position graph must be one of {POSITION_GRAPHS}, got {self.kind!r}")
+
+
+def position_graph_settings(pose_graph: dict, gridded: bool) -> dict | None:
+    """The position graph config ``pose_graph`` (graph, knn, radius) asks for, as PositionGraph
+    keyword arguments, or None where the pose graph is the grid: ``graph`` grid, or auto on a
+    ``gridded`` dataset (grid indices given or snapped)."""
+    kind = pose_graph["graph"]
+    if kind == "grid" or (kind == "auto" and gridded):
+        return None
+    kind = "rng" if kind == "auto" else kind
+    extra = {"knn": {"k": pose_graph["knn"]}, "radius": {"radius": pose_graph["radius"]}}.get(kind, {})
+    return {"kind": kind, **extra}
+
+
+def median_spacing(xy: np.ndarray) -> float:
+    """Median distance of a pose to its nearest other pose (m); NaN for fewer than two poses."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    if len(xy) < 2:
+        return float("nan")
+    d, _ = cKDTree(xy).query(xy, k=2)
+    return float(np.median(d[:, 1]))
+
+
+def _symmetric(n: int, i: np.ndarray, j: np.ndarray) -> sp.csr_array:
+    keep = i != j
+    i, j = i[keep], j[keep]
+    a = sp.csr_array((np.ones(2 * len(i), dtype=bool), (np.r_[i, j], np.r_[j, i])), shape=(n, n),
+                     dtype=bool)
+    a.sum_duplicates()
+    return a
+
+
+def relative_neighbourhood(xy: np.ndarray) -> sp.csr_array:
+    """The relative neighbourhood graph: p, q are joined unless some r is nearer to both than they
+    are to each other. It contains the Euclidean minimum spanning tree (so it is connected), is
+    planar, and on a square grid it is exactly the 4-connected grid (a diagonal's lune holds the
+    two other corners). Candidate edges are Delaunay's (joggled, so collinear or coincident
+    positions are fine; where all positions coincide, every pair is joined)."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    n = len(xy)
+    if n < 2:
+        return sp.csr_array((n, n), dtype=bool)
+    if n == 2:
+        return _symmetric(2, np.array([0]), np.array([1]))
+    try:
+        simplices = Delaunay(xy, qhull_options="QJ Qbb").simplices
+        edges = np.concatenate([simplices[:, [0, 1]], simplices[:, [1, 2]], simplices[:, [0, 2]]])
+    except QhullError:  # all positions coincide: every pair is a candidate
+        edges = np.array(np.triu_indices(n, 1)).T
+    edges = np.unique(np.sort(edges, axis=1), axis=0)
+    tree = cKDTree(xy)
+    keep = np.zeros(len(edges), dtype=bool)
+    for e, (p, q) in enumerate(edges):
+        d = np.linalg.norm(xy[p] - xy[q])
+        near = np.asarray(tree.query_ball_point(xy[p], d), dtype=np.int64)
+        near = near[(near != p) & (near != q)]
+        tol = d * (1 - 1e-9)
+        keep[e] = not np.any((np.linalg.norm(xy[near] - xy[p], axis=1) < tol)
+                             & (np.linalg.norm(xy[near] - xy[q], axis=1) < tol))
+    return _symmetric(n, edges[keep, 0], edges[keep, 1])
+
+
+def position_adjacency(xy: np.ndarray, graph: PositionGraph) -> sp.csr_array:
+    """Adjacency of the poses at positions ``xy`` (n, 2) by ``graph``'s rule; pose p is row p."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    n = len(xy)
+    if graph.kind == "rng":
+        return relative_neighbourhood(xy)
+    if n < 2:
+        return sp.csr_array((n, n), dtype=bool)
+    tree = cKDTree(xy)
+    if graph.kind == "knn":
+        k = min(graph.k, n - 1)
+        _, nearest = tree.query(xy, k=k + 1)
+        return _symmetric(n, np.repeat(np.arange(n), k), nearest[:, 1:].ravel())
+    pairs = tree.query_pairs(graph.radius * median_spacing(xy), output_type="ndarray")
+    return _symmetric(n, pairs[:, 0], pairs[:, 1])
+
+
+def pose_adjacency(grid_i: np.ndarray | None, grid_j: np.ndarray | None, xy: np.ndarray,
+                   connectivity: int, graph: PositionGraph | None) -> sp.csr_array:
+    """The pose graph: the grid of ``connectivity`` when ``graph`` is None, else the position
+    graph of ``xy``."""
+    if graph is None:
+        if grid_i is None or grid_j is None:
+            raise ValueError("a grid pose graph needs grid indices")
+        return grid_adjacency(grid_i, grid_j, connectivity)
+    return position_adjacency(xy, graph)
+
+
+def graph_provenance(settings: dict | None) -> dict:
+    """The provenance entry of a position graph's settings; none for the grid, so that grid
+    datasets keep the provenance (and bytes) they had before position graphs existed."""
+    return {"pose_graph": settings} if settings else {}

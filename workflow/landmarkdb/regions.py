@@ -12,7 +12,6 @@ import pyarrow as pa
 import scipy.sparse as sp
 
 from .decomposition import coverage
-from .pose_graph import grid_adjacency
 from .world import Decomposition, World
 
 REGIONS_SCHEMA = pa.schema([
@@ -22,15 +21,14 @@ REGIONS_SCHEMA = pa.schema([
 ])
 
 
-def visibility_world(grid_i: np.ndarray, grid_j: np.ndarray, positions: np.ndarray,
-                     pose_index: np.ndarray, class_id: np.ndarray, connectivity: int
-                     ) -> tuple[World, np.ndarray]:
-    """(World over all poses of the grid, class id of each feature column)."""
+def visibility_world(adjacency: sp.csr_array, positions: np.ndarray, pose_index: np.ndarray,
+                     class_id: np.ndarray) -> tuple[World, np.ndarray]:
+    """(World over all poses of the pose graph ``adjacency``, class id of each feature column)."""
     classes, column = np.unique(np.asarray(class_id), return_inverse=True)
-    n = len(grid_i)
+    n = adjacency.shape[0]
     vis = sp.csr_array((np.ones(len(column), bool), (np.asarray(pose_index), column)),
                        shape=(n, len(classes)), dtype=bool)
-    return World(grid_adjacency(grid_i, grid_j, connectivity), vis, positions), classes
+    return World(adjacency, vis, positions), classes
 
 
 def regions_table(dec: Decomposition, pose_ids: np.ndarray, classes: np.ndarray) -> pa.Table:

@@ -17,6 +17,7 @@ rule classes_match:
         blocks=config["classes"]["blocks"],
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
+        graph=pose_graph_param,
     threads: 1
     resources:
         mem_mb=2000,  # measured ~1 GB peak RSS on room (374k features)
@@ -45,6 +46,7 @@ rule classes_gather:
         blocks=config["classes"]["blocks"],
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
+        graph=pose_graph_param,
         geometry=config["classes"]["geometry"],
     log:
         "data/{dataset}/logs/classes/gather.log",
@@ -70,6 +72,7 @@ rule classes_truth:
         eps=config["classes"]["eps"],
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
+        graph=pose_graph_param,
         truth=config["classes"]["truth"],
     log:
         "data/{dataset}/logs/classes/truth.log",

@@ -6,6 +6,7 @@ from snakemake.utils import validate
 
 from landmarkdb.config import validate_config
 from landmarkdb.dataset import has_grid_indices
+from landmarkdb.pose_graph import position_graph_settings
 
 # Our check first: it names every offending key in one line each (and checks preset geometry);
 # snakemake's validate then applies the same schema as the workflow's formal contract.
@@ -34,6 +35,16 @@ def pose_snap(wildcards):
     if is_preset(wildcards.dataset) or not poses.is_file() or has_grid_indices(poses):
         return None
     return config["pose_graph"]["snap_spacing"]
+
+
+def pose_graph_param(wildcards):
+    """Param `graph` of the rules whose outputs depend on the pose graph: None where it is the grid
+    (a preset, grid indices in poses.csv, or pose_graph.snap_spacing set), else the position
+    graph's settings, so that they rerun exactly the datasets they shape."""
+    poses = Path(f"data/{wildcards.dataset}/poses.csv")
+    gridded = (is_preset(wildcards.dataset) or not poses.is_file() or has_grid_indices(poses)
+               or config["pose_graph"]["snap_spacing"] is not None)
+    return position_graph_settings(config["pose_graph"], gridded)
 
 
 def dataset_inputs(dataset):

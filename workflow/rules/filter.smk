@@ -12,6 +12,7 @@ rule filter_visibility:
     params:
         filter=config["filter"],
         snap=pose_snap,
+        graph=pose_graph_param,
     log:
         "data/{dataset}/logs/filter.log",
     benchmark:

@@ -19,6 +19,7 @@ rule decompose:
         phi=config["regions"]["phi"],
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
+        graph=pose_graph_param,
     log:
         "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}.log",
     benchmark:
@@ -37,6 +38,8 @@ rule landmarks:
     output:
         landmarks="data/{dataset}/landmarks/{setting}.parquet",
         metrics="data/{dataset}/metrics/landmarks/{setting}.json",
+    params:
+        downstream=config["poses"]["downstream"],  # whose fitted poses the model views carry
     log:
         "data/{dataset}/logs/landmarks/{setting}.log",
     benchmark:

@@ -24,6 +24,7 @@ rule report_html:
     params:
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
+        graph=pose_graph_param,
         benchmarks=lambda w: f"data/{w.dataset}/benchmarks",
     log:
         "data/{dataset}/logs/report.log",

@@ -199,10 +199,13 @@ properties:
   pose_graph:
     type: object
     additionalProperties: false
-    required: [connectivity, snap_spacing]
+    required: [graph, connectivity, snap_spacing, knn, radius]
     properties:
+      graph: {enum: [auto, grid, rng, knn, radius]}
       connectivity: {enum: [4, 8]}
-      snap_spacing: {$ref: "#/$defs/positive"}
+      snap_spacing: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}]}
+      knn: {type: integer, minimum: 1}
+      radius: {$ref: "#/$defs/positive"}
   classes:
     type: object
     additionalProperties: false

@@ -12,12 +12,13 @@ from landmarkdb.classes_tables import (classes_table, feature_image_rows, image_
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
 from landmarkdb.logs import log
+from landmarkdb.pose_graph import PositionGraph, graph_provenance
 
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
     poses = read_poses(inp.poses, par.snap)
-    pose_ids, _ = pose_graph(poses, int(par.connectivity))
+    pose_ids, _ = pose_graph(poses, int(par.connectivity), PositionGraph(**par.graph) if par.graph else None)
     camera = read_camera(inp.camera)
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
     rows = feature_image_rows(features.column("image").to_numpy(zero_copy_only=False), poses,
@@ -39,7 +40,7 @@ def main(snakemake):
     for key, value in counts.items():
         log.info("%s: %s", key, value)
     params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity, "geometry": dict(geo),
-              "snap_spacing": par.snap}
+              "snap_spacing": par.snap, **graph_provenance(par.graph)}
     inputs = {"features": inp.features, "poses": inp.poses, "camera": inp.camera}
     write_parquet(classes_table(features, pose_ids, feature_pose, classes), out.classes,
                   stage="classes", params=params, inputs=inputs)

@@ -7,15 +7,16 @@ from landmarkdb.dataset import check_pose_graph, read_poses
 from landmarkdb.features import FEATURES_SCHEMA
 from landmarkdb.equivalence import match_pairs, pair_cost, pose_offsets, split_pairs
 from landmarkdb.logs import log, progress
-from landmarkdb.pose_graph import pairs_within
+from landmarkdb.pose_graph import PositionGraph, graph_provenance, pairs_within
 
 
 def main(snakemake):
     inp, par = snakemake.input, snakemake.params
     block = int(snakemake.wildcards.block)
     poses = read_poses(inp.poses, par.snap)
-    check_pose_graph(poses, int(par.connectivity), inp.poses)
-    pose_ids, adjacency = pose_graph(poses, int(par.connectivity))
+    graph = PositionGraph(**par.graph) if par.graph else None
+    check_pose_graph(poses, int(par.connectivity), inp.poses, graph)
+    pose_ids, adjacency = pose_graph(poses, int(par.connectivity), graph)
     features = read_parquet(inp.features, ["image", "descriptor"], FEATURES_SCHEMA)
     descriptors = descriptor_matrix(features, inp.features)
     feature_pose = feature_poses(features.column("image").to_numpy(zero_copy_only=False), poses,
@@ -31,7 +32,8 @@ def main(snakemake):
              len(matches.one_way))
     write_parquet(matches_table(matches), snakemake.output[0], stage="classes_match",
                   params={"eps": par.eps, "tau": par.tau, "blocks": par.blocks, "block": block,
-                          "connectivity": par.connectivity, "snap_spacing": par.snap},
+                          "connectivity": par.connectivity, "snap_spacing": par.snap,
+                          **graph_provenance(par.graph)},
                   inputs={"features": inp.features, "poses": inp.poses})
 
 

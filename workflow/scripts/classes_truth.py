@@ -12,14 +12,14 @@ from landmarkdb.classes_truth import Tolerances, evaluate, keypoint_truth, true_
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.errors import InputError
 from landmarkdb.logs import log
-from landmarkdb.pose_graph import graph_distances
+from landmarkdb.pose_graph import PositionGraph, graph_distances
 from landmarkdb.scene import load_scene
 
 
 def main(snakemake):
     inp, par = snakemake.input, snakemake.params
     poses = read_poses(inp.poses, par.snap)
-    pose_ids, adjacency = pose_graph(poses, int(par.connectivity))
+    pose_ids, adjacency = pose_graph(poses, int(par.connectivity), PositionGraph(**par.graph) if par.graph else None)
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size", "angle"])
     classes = read_parquet(inp.classes, columns=["image", "keypoint", "class"])
     if not (classes.column("image").equals(features.column("image"))

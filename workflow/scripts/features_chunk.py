@@ -7,7 +7,8 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import checksum, provenance, write_parquet
-from landmarkdb.dataset import probe_image, read_dataset, read_gray
+from landmarkdb.dataset import has_grid_indices, probe_image, read_dataset, read_gray
+from landmarkdb.pose_graph import PositionGraph, position_graph_settings
 from landmarkdb.features import FEATURES_SCHEMA, chunk_members, detect, features_table, sift_detector
 from landmarkdb.logs import log, progress
 
@@ -19,8 +20,10 @@ def main(snakemake):
     # SIFT. The pose graph (connectivity, snap spacing) is read for the checks only: it does not
     # shape the features, so it is no param (a param would rerun SIFT whenever it changes).
     graph = snakemake.config["pose_graph"]
+    gridded = (Path(inp.poses).is_file() and has_grid_indices(inp.poses)) or graph["snap_spacing"] is not None
+    position = position_graph_settings(graph, gridded)
     poses, camera = read_dataset(inp.poses, inp.camera, inp.images, int(graph["connectivity"]),
-                                 graph["snap_spacing"])
+                                 graph["snap_spacing"], PositionGraph(**position) if position else None)
     names = poses.column("image").to_pylist()
     chunk = int(snakemake.wildcards.chunk)
     members = chunk_members(len(names), int(snakemake.params.chunks), chunk)

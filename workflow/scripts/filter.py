@@ -9,7 +9,9 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes_tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
-from landmarkdb.filtering import FilterParams, filter_visibility
+from landmarkdb.filtering import (FilterParams, filter_visibility, filter_visibility_graph,
+                                  nothing_left_message)
+from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
 from landmarkdb.logs import log
 
 
@@ -19,9 +21,16 @@ def main(snakemake):
     poses = unique_poses(read_poses(inp.poses, snakemake.params.snap))
     vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     index = pose_rows(poses["pose"], vis.column("pose"), inp.visibility)
-    res = filter_visibility(poses["grid_i"], poses["grid_j"], index, np.asarray(vis.column("class")), params)
+    graph = snakemake.params.graph
+    if graph:
+        xy = np.c_[poses["x"], poses["y"]]
+        adjacency = pose_adjacency(None, None, xy, 4, PositionGraph(**graph))
+        res = filter_visibility_graph(adjacency, xy, index, np.asarray(vis.column("class")), params)
+    else:
+        res = filter_visibility(poses["grid_i"], poses["grid_j"], index, np.asarray(vis.column("class")),
+                                params)
     inputs = {"visibility": inp.visibility, "poses": inp.poses}
-    prov = {**snakemake.params.filter, "snap_spacing": snakemake.params.snap}
+    prov = {**snakemake.params.filter, "snap_spacing": snakemake.params.snap, **graph_provenance(graph)}
     table = pa.table({"pose": poses["pose"][res["pose_index"]].astype(np.int32),
                       "class": res["class"].astype(np.int32)})
     write_parquet(table, out.visibility, stage="filter", params=prov, inputs=inputs)
@@ -50,6 +59,8 @@ def main(snakemake):
     log.info("filtering: %d -> %d classes; dropped %s; area mean %s, median %s poses",
              len(kept), kept.sum(), metrics["filtering"]["dropped"], metrics["filtering"]["region_poses_mean"],
              metrics["filtering"]["region_poses_median"])
+    if len(kept) and not kept.any():
+        log.warning(nothing_left_message(res["reason"], res["area_before"], params, len(poses["pose"])))
     write_text(out.metrics, json.dumps(metrics, indent=1, sort_keys=True) + "\n")
 
 

@@ -10,6 +10,7 @@ from landmarkdb.classes_tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.logs import log
+from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
 from landmarkdb.regions import regions_table, summary, visibility_world
 
 
@@ -21,8 +22,10 @@ def main(snakemake):
     vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
-    world, classes = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
-                                      index, np.asarray(vis.column("class")), p.connectivity)
+    xy = np.c_[poses["x"], poses["y"]]
+    adjacency = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, p.connectivity,
+                               PositionGraph(**p.graph) if p.graph else None)
+    world, classes = visibility_world(adjacency, xy, index, np.asarray(vis.column("class")))
     dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi)
     problems = check_decomposition(world, dec, k, eps, p.delta)
     if problems:
@@ -33,7 +36,8 @@ def main(snakemake):
                     f" over its whole {eps}-neighbourhood" if eps else "")
     log.info("%s k=%d eps=%d delta=%d: %s", algorithm, k, eps, p.delta, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "seed": p.seed,
-              "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap}
+              "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
+              **graph_provenance(p.graph)}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

@@ -24,6 +24,7 @@ def main(snakemake):
         regions={Path(p).stem: read_parquet(p) for p in inp.regions},
         benchmarks=read_benchmarks(snakemake.params.benchmarks),
         connectivity=snakemake.params.connectivity,
+        graph=snakemake.params.graph,
     )
     report = build_report(data)
     report.write(out.html, out.figures)

@@ -9,8 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
+import scipy.sparse as sp
 
 from ..dataset import unique_poses
+from ..pose_graph import PositionGraph, pose_adjacency
 from .maps import PoseGrid
 
 _SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
@@ -45,10 +47,21 @@ class ReportData:
     regions: Mapping[str, pa.Table] = field(default_factory=dict)
     benchmarks: Mapping[str, float] = field(default_factory=dict)
     connectivity: int = 4
+    graph: dict | None = None  # position graph settings (pose_graph.PositionGraph); None: the grid
 
     def grid(self) -> PoseGrid:
+        """The poses on their grid, or (without grid indices) as single cells of a fine raster of
+        their positions, so that the maps become scatter plots of the capture."""
         u = unique_poses(self.poses)
+        if u["grid_i"] is None:
+            return PoseGrid.from_positions(u["pose"], np.c_[u["x"], u["y"]])
         return PoseGrid.from_arrays(u["pose"], u["grid_i"], u["grid_j"])
+
+    def adjacency(self) -> sp.csr_array:
+        """The pose graph the regions stage used (rows in pose id order)."""
+        u = unique_poses(self.poses)
+        return pose_adjacency(u["grid_i"], u["grid_j"], np.c_[u["x"], u["y"]], self.connectivity,
+                              PositionGraph(**self.graph) if self.graph else None)
 
     def has_truth(self) -> bool:
         """Ground truth exists: a rendered preset (poses.parquet holds the "truth" method)."""

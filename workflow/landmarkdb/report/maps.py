@@ -1,7 +1,8 @@
 """Maps on the pose grid: feature visibility regions (like thesis Fig. 8.6) and region
 decompositions (like Figs. 8.8-8.15).
 
-A grid cell is one pose, drawn at (grid_i, grid_j). Decomposition regions may overlap, so a map
+A grid cell is one pose, drawn at (grid_i, grid_j); a capture without grid indices is drawn as a
+scatter of its poses, each one cell of a fine raster of the positions (:meth:`PoseGrid.from_positions`). Decomposition regions may overlap, so a map
 draws every region twice: as a translucent fill with an outline (each region's outline inset by
 a different amount, so coinciding borders stay apart) on one overview, and alone on a small
 panel of its own.
@@ -20,6 +21,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 from scipy import ndimage
+from scipy.spatial import cKDTree
+
+from ..pose_graph import snap_to_grid
 
 from .figures import message
 
@@ -52,6 +56,17 @@ class PoseGrid:
         order = np.argsort(pose, kind="stable")
         gi, gj = np.asarray(grid_i)[order], np.asarray(grid_j)[order]
         return cls(np.asarray(pose)[order], gi - gi.min(), gj - gj.min())
+
+    @classmethod
+    def from_positions(cls, pose: np.ndarray, xy: np.ndarray, max_cells: int = 300) -> PoseGrid:
+        """Poses without grid indices as single cells of a square raster of their positions, fine
+        enough to give nearly every pose its own cell (at most ``max_cells`` along a side)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        extent = float(np.ptp(xy, axis=0).max()) if len(xy) else 0.0
+        nearest = cKDTree(xy).query(xy, k=2)[0][:, 1].min() if len(xy) > 1 else 0.0
+        spacing = max(nearest / 1.5, extent / max_cells, 1e-9)
+        cells = snap_to_grid(xy, spacing)
+        return cls.from_arrays(pose, cells[:, 0], cells[:, 1])
 
     @property
     def shape(self) -> tuple[int, int]:

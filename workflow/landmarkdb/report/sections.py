@@ -349,8 +349,8 @@ def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
     world = None
     if vis is not None:
         index = np.searchsorted(u["pose"], np.asarray(vis.column("pose")))
-        world, _ = visibility_world(u["grid_i"], u["grid_j"], np.c_[u["x"], u["y"]], index,
-                                    np.asarray(vis.column("class")), data.connectivity)
+        world, _ = visibility_world(data.adjacency(), np.c_[u["x"], u["y"]], index,
+                                    np.asarray(vis.column("class")))
     rows, figs, maps = [], {}, []
     filtered_away = _filtered_away(data)
     for s in settings:

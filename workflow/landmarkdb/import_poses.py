@@ -1,0 +1,244 @@
+"""Captures with known camera poses in common formats -> the dataset format, with their truth.
+
+Two formats are read: Strecha's multi-view benchmark (``gt_cameras/<image>.camera``: K, distortion,
+R camera-to-world, camera centre C, image size; images in ``images/``) and KITTI odometry
+(``poses.txt``: per frame the 3 x 4 camera-to-world [R | t] row-major; ``calib.txt``: P0, the
+line 'P0: ...' or the first line, whose first 3 x 3 block is K; images in ``images/``). Both
+become a dataset folder (images/, poses.csv without grid indices, so the pose graph is built
+from the positions, camera.yaml) plus
+``gt/cameras.parquet`` with the true poses in the schema of the rendered presets, which the poses
+stage then scores against.
+
+World frame of the dataset: z is the cameras' own up direction (Strecha: minus the mean image-down
+axis; KITTI: -y of camera 0, whose x-z plane is the ground), x is the first camera's viewing
+direction on the floor, the origin is the mean camera centre. Every image is its own pose; its
+nominal position and heading in poses.csv are the true ones projected onto the floor, or with
+``noise`` seeded Gaussian errors of ``noise_m`` per axis and ``noise_deg`` in heading, as a
+robot's odometry would give them.
+
+CLI::
+
+    python -m landmarkdb.import_poses strecha SRC DATASET_DIR [--noise] [--every N] [--symlink]
+    python -m landmarkdb.import_poses kitti SRC DATASET_DIR [--noise] [--every N] [--symlink]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+from scipy.spatial.transform import Rotation
+
+from .artifacts import write_parquet, write_text
+from .camera import Camera
+from .capture import world_from_cam
+from .dataset import POSES_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
+from .errors import InputError
+from .pose_graph import PositionGraph
+
+FORMATS = ("strecha", "kitti")
+TRUTH_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
+                 "center_z", "yaw_deg", "pitch_deg", "roll_deg", "gain")
+TRUTH_SCHEMA = pa.schema([("image", pa.string()), ("pose", pa.int32())]
+                         + [(c, pa.float64()) for c in TRUTH_COLUMNS[2:]])
+
+
+@dataclass(frozen=True)
+class Capture:
+    """Images with their true cameras in the capture's own world frame."""
+
+    names: list[str]
+    world_from_cam: np.ndarray  # (n, 3, 3) rotations camera -> world
+    centres: np.ndarray         # (n, 3) camera centres (m)
+    up: np.ndarray              # (3,) the capture's up direction in its world frame
+    camera: Camera
+    images: Path
+
+
+def _numbers(path: Path, count: int) -> np.ndarray:
+    try:
+        values = np.array(path.read_text().split(), dtype=np.float64)
+    except ValueError:
+        raise InputError(path, "holds something that is not a number") from None
+    if len(values) < count or not np.isfinite(values).all():
+        raise InputError(path, f"needs {count} finite numbers, has {len(values)}")
+    return values
+
+
+def read_strecha(src: Path) -> Capture:
+    """A Strecha-format capture: ``gt_cameras/<image>.camera`` per image of ``images/``."""
+    files = sorted((src / "gt_cameras").glob("*.camera"))
+    if not files:
+        raise InputError(src / "gt_cameras", "no .camera files")
+    names, rots, centres, cams = [], [], [], set()
+    for f in files:
+        v = _numbers(f, 23)
+        K, R, C, (w, h) = v[:9].reshape(3, 3), v[12:21].reshape(3, 3), v[21:24], v[24:26]
+        if np.any(v[9:12] != 0):
+            raise InputError(f, "has radial distortion: only undistorted images are supported")
+        if not np.allclose(R.T @ R, np.eye(3), atol=1e-4):
+            raise InputError(f, "lines 5-7 are not a rotation matrix")
+        names.append(f.name.removesuffix(".camera"))
+        rots.append(R)
+        centres.append(C)
+        cams.add((int(w), int(h), *(float(k) for k in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))))
+    if len(cams) > 1:
+        raise InputError(src / "gt_cameras", f"{len(cams)} different cameras: a dataset has one")
+    w, h, fx, fy, cx, cy = cams.pop()
+    rots = np.array(rots)
+    return Capture(names, rots, np.array(centres), -rots[:, :, 1].mean(axis=0),
+                   Camera(w, h, fx, fy, cx, cy), src / "images")
+
+
+def read_kitti(src: Path) -> Capture:
+    """A KITTI odometry sequence: ``poses.txt``, ``calib.txt`` (P0) and ``images/<frame>.*``."""
+    poses_path, calib_path = src / "poses.txt", src / "calib.txt"
+    if not poses_path.is_file():
+        raise InputError(poses_path, "file not found")
+    rows = [line.split() for line in poses_path.read_text().splitlines() if line.strip()]
+    if not rows or any(len(r) != 12 for r in rows):
+        raise InputError(poses_path, "every line must hold the 12 numbers of a 3 x 4 matrix [R | t]")
+    m = np.array(rows, dtype=np.float64).reshape(-1, 3, 4)
+    if not calib_path.is_file():
+        raise InputError(calib_path, "file not found")
+    lines = [line.split() for line in calib_path.read_text().splitlines() if line.strip()]
+    p0 = next((v[1:] for v in lines if v[0] == "P0:"), lines[0] if lines else [])  # "P0:" optional
+    try:
+        K = np.array(p0, dtype=np.float64).reshape(3, 4)[:, :3]
+    except ValueError:
+        raise InputError(calib_path, "P0 (the line 'P0: ...' or the first line) must hold the 12 "
+                                     "numbers of a 3 x 4 projection matrix") from None
+    images = sorted(p for p in (src / "images").iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+    if len(images) != len(m):
+        raise InputError(src / "images", f"{len(images)} images but {len(m)} poses in {poses_path}")
+    from PIL import Image  # local: only for the image size
+
+    with Image.open(images[0]) as img:
+        w, h = img.size
+    return Capture([p.name for p in images], m[:, :, :3], m[:, :, 3], np.array([0.0, -1.0, 0.0]),
+                   Camera(w, h, *(float(k) for k in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))), src / "images")
+
+
+def level_frame(capture: Capture) -> tuple[np.ndarray, np.ndarray]:
+    """(rotation W from the capture's world to the dataset's, origin): z up, x along the first
+    camera's viewing direction on the floor, origin at the mean camera centre."""
+    z = capture.up / np.linalg.norm(capture.up)
+    forward = capture.world_from_cam[0][:, 2]
+    x = forward - (forward @ z) * z
+    if np.linalg.norm(x) < 1e-6:
+        raise InputError(capture.images, "the first camera looks straight up or down: no heading")
+    x /= np.linalg.norm(x)
+    return np.stack([x, np.cross(z, x), z]), capture.centres.mean(axis=0)
+
+
+def truth_table(capture: Capture, W: np.ndarray, origin: np.ndarray) -> pa.Table:
+    """gt/cameras.parquet of the capture in the dataset frame (schema of the rendered presets)."""
+    R_wc = np.einsum("ij,njk->nik", W, capture.world_from_cam)
+    centre = (capture.centres - origin) @ W.T
+    R_cw = R_wc.transpose(0, 2, 1)
+    t = -np.einsum("nij,nj->ni", R_cw, centre)
+    quat = Rotation.from_matrix(R_cw).as_quat(canonical=True)  # x, y, z, w
+    yaw = np.degrees(np.arctan2(R_wc[:, 1, 2], R_wc[:, 0, 2]))
+    tilt = np.array([world_from_cam(y).T @ r for y, r in zip(yaw, R_wc)])
+    pitch, roll, _ = Rotation.from_matrix(tilt).as_euler("xzy", degrees=True).T
+    n = len(capture.names)
+    cols = [capture.names, np.arange(n), quat[:, 3], quat[:, 0], quat[:, 1], quat[:, 2], *t.T,
+            *centre.T, yaw % 360.0, pitch, roll, np.ones(n)]
+    return pa.table(dict(zip(TRUTH_COLUMNS, cols)), schema=TRUTH_SCHEMA)
+
+
+def nominal_poses(truth: pa.Table, noise: bool, noise_m: float, noise_deg: float, seed: int) -> pa.Table:
+    """poses.csv rows: one pose per image at its true floor position and heading, plus seeded
+    Gaussian noise when ``noise``; no grid indices."""
+    n = truth.num_rows
+    x, y = np.asarray(truth.column("center_x")), np.asarray(truth.column("center_y"))
+    yaw = np.asarray(truth.column("yaw_deg"))
+    if noise:
+        rng = np.random.default_rng(seed)
+        x, y = x + rng.normal(0, noise_m, n), y + rng.normal(0, noise_m, n)
+        yaw = yaw + rng.normal(0, noise_deg, n)
+    return pa.table({"image": truth.column("image"), "pose": np.arange(n), "grid_i": [None] * n,
+                     "grid_j": [None] * n, "x": x, "y": y, "yaw_deg": yaw % 360.0}, schema=POSES_SCHEMA)
+
+
+def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise: bool = False,
+                   noise_m: float = 0.05, noise_deg: float = 2.0, seed: int = 0, every: int = 1,
+                   symlink: bool = False) -> pa.Table:
+    """Write dataset_dir/{images/, poses.csv, camera.yaml, gt/cameras.parquet}; returns the poses.
+
+    ``every``: take every n-th image (shorter tests). The folder is written next to its final
+    place and renamed once it passes the pipeline's own dataset checks (with the default position
+    graph), so a failed import leaves nothing behind.
+    """
+    src, out = Path(src), Path(dataset_dir)
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
+    if not src.is_dir():
+        raise InputError(src, "capture folder not found")
+    if out.exists():
+        raise InputError(out, "already exists; choose a new dataset folder")
+    capture = (read_strecha if fmt == "strecha" else read_kitti)(src)
+    keep = np.arange(0, len(capture.names), every)
+    capture = Capture([capture.names[i] for i in keep], capture.world_from_cam[keep],
+                      capture.centres[keep], capture.up, capture.camera, capture.images)
+    W, origin = level_frame(capture)
+    truth = truth_table(capture, W, origin)
+    poses = nominal_poses(truth, noise, noise_m, noise_deg, seed)
+    tmp = out.with_name(f".{out.name}.importing")
+    shutil.rmtree(tmp, ignore_errors=True)
+    try:
+        (tmp / "images").mkdir(parents=True)
+        for name in capture.names:
+            source = capture.images / name
+            if not source.is_file():
+                raise InputError(source, "image not found")
+            (tmp / "images" / name).symlink_to(source.resolve()) if symlink else shutil.copy2(
+                source, tmp / "images" / name)
+        write_text(tmp / "camera.yaml", camera_to_yaml(capture.camera))
+        write_text(tmp / "poses.csv", poses_to_csv(poses))
+        write_parquet(truth, tmp / "gt" / "cameras.parquet", stage="import_poses",
+                      params={"format": fmt, "every": every, "noise": noise, "noise_m": noise_m,
+                              "noise_deg": noise_deg, "seed": seed}, inputs={})
+        read_dataset(tmp / "poses.csv", tmp / "camera.yaml", tmp / "images", 4, None, PositionGraph())
+        tmp.rename(out)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return poses
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The command line; an InputError becomes one message on stderr and exit status 1."""
+    ap = argparse.ArgumentParser(prog="python -m landmarkdb.import_poses",
+                                 description=__doc__.split("\n")[0])
+    ap.add_argument("format", choices=FORMATS, help="strecha (gt_cameras/*.camera) or kitti "
+                                                    "(poses.txt, calib.txt)")
+    ap.add_argument("src", help="the capture folder (images/ and the pose files)")
+    ap.add_argument("dataset_dir", help="new dataset folder, e.g. data/castle")
+    ap.add_argument("--noise", action="store_true",
+                    help="nominal poses with seeded Gaussian noise (as odometry would give them)")
+    ap.add_argument("--noise-m", type=float, default=0.05, help="position noise per axis (m; 0.05)")
+    ap.add_argument("--noise-deg", type=float, default=2.0, help="heading noise (deg; 2)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the noise (0)")
+    ap.add_argument("--every", type=int, default=1, help="take every n-th image (1: all)")
+    ap.add_argument("--symlink", action="store_true", help="link the images instead of copying them")
+    args = ap.parse_args(argv)
+    if args.every < 1 or args.noise_m < 0 or args.noise_deg < 0:
+        ap.error("--every must be >= 1 and the noise >= 0")
+    try:
+        poses = import_capture(args.format, args.src, args.dataset_dir, noise=args.noise,
+                               noise_m=args.noise_m, noise_deg=args.noise_deg, seed=args.seed,
+                               every=args.every, symlink=args.symlink)
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    print(f"{args.dataset_dir}: {poses.num_rows} images, true poses in gt/cameras.parquet")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -129,7 +129,8 @@ poses:
   pairs:
     min_correspondences: 20   # m: fewest correspondences (shared classes, plus descriptor matches) for a pair of images (>= 5)
     max_partners: 10          # per image keep the partners with most correspondences (0 = every pair)
-    match_radius_m: 0.55      # also match descriptors of images whose nominal centres are at most this far apart (m; 0 = classes only)
+    match_radius: 2.2         # also match descriptors of images whose nominal centres are at most this many median
+                              # neighbour spacings apart (room: 2.2 x 0.25 m = 0.55 m; 0 = classes only)
     match_max_yaw_deg: 30.0   # ... and whose nominal headings differ by at most this (deg)
     match_ratio: 0.8          # descriptor match: mutual nearest neighbours, each nearer than this times the second nearest
     method: accurate          # robust estimator of essential matrix and homography: accurate (OpenCV USAC_ACCURATE) or magsac (USAC_MAGSAC: slower, slightly more accurate)

@@ -36,7 +36,7 @@ import yaml
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.colmap_check import map_database, metric_poses, write_database
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
-from landmarkdb.image_matching import pair_correspondences
+from landmarkdb.image_matching import match_radius_m, pair_correspondences
 from landmarkdb.motion import estimate_pairs
 from landmarkdb.pose_fit import fit_poses
 from landmarkdb.pose_metrics import compare
@@ -76,7 +76,7 @@ def main() -> None:
         img, kp, cls, descriptors, pose_index,
         np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y"))],
         np.asarray(poses.column("yaw_deg")), min_correspondences=p["min_correspondences"],
-        max_partners=p["max_partners"], radius_m=p["match_radius_m"],
+        max_partners=p["max_partners"], radius_m=match_radius_m(p["match_radius"], poses),
         max_yaw_deg=p["match_max_yaw_deg"], ratio=p["match_ratio"], threads=args.threads)
     times["ours_matching"] = time.perf_counter() - start
     est = estimate_pairs(corr, xy, camera.K, method=p["method"], threshold_px=p["threshold_px"],

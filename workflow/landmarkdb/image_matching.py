@@ -19,10 +19,13 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+import pyarrow as pa
 from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_limits
 
+from .dataset import unique_poses
 from .motion import Correspondences, class_correspondences, select_pairs
+from .pose_graph import median_spacing
 
 
 def overlapping_pairs(pose_of_image: np.ndarray, xy: np.ndarray, yaw_deg: np.ndarray, *,
@@ -173,3 +176,11 @@ def pair_correspondences(image: np.ndarray, keypoint: np.ndarray, klass: np.ndar
     direct = match_pairs(a, b, descriptors, ratio, threads)
     return select_pairs(merge(classes, direct), len(pose_of_image), min_correspondences,
                         max_partners)
+
+
+def match_radius_m(spacings: float, poses: pa.Table) -> float:
+    """The descriptor-matching radius in metres: ``spacings`` times the median distance of a pose
+    to its nearest other pose (poses.pairs.match_radius; 0 when there is no spacing to scale)."""
+    up = unique_poses(poses)
+    spacing = median_spacing(np.c_[up["x"], up["y"]])
+    return float(spacings * spacing) if np.isfinite(spacing) else 0.0

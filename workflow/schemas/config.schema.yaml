@@ -239,11 +239,11 @@ properties:
       pairs:
         type: object
         additionalProperties: false
-        required: [min_correspondences, max_partners, match_radius_m, match_max_yaw_deg, match_ratio, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
+        required: [min_correspondences, max_partners, match_radius, match_max_yaw_deg, match_ratio, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
         properties:
           min_correspondences: {type: integer, minimum: 5}
           max_partners: {type: integer, minimum: 0}
-          match_radius_m: {$ref: "#/$defs/nonnegative"}
+          match_radius: {$ref: "#/$defs/nonnegative"}
           match_max_yaw_deg: {type: number, minimum: 0, maximum: 180}
           match_ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
           method: {enum: [magsac, accurate]}

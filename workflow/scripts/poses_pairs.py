@@ -8,6 +8,7 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.image_matching import match_radius_m
 from landmarkdb.logs import log
 from landmarkdb.image_matching import pair_correspondences
 from landmarkdb.motion import HOMOGRAPHY, estimate_pairs
@@ -26,12 +27,15 @@ def main(snakemake):
     descriptors = keypoint_descriptors(features, names, inp.features)
     img, kp, cls = class_rows(read_parquet(inp.classes, columns=["image", "keypoint", "class"]),
                               names, inp.classes)
+    radius_m = match_radius_m(par["match_radius"], poses)
+    log.info("match radius %g m: poses.pairs.match_radius %g x the median neighbour spacing",
+             radius_m, par["match_radius"])
     start = time.perf_counter()
     corr = pair_correspondences(
         img, kp, cls, descriptors, pose_index,
         np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y"))],
         np.asarray(poses.column("yaw_deg")), min_correspondences=par["min_correspondences"],
-        max_partners=par["max_partners"], radius_m=par["match_radius_m"],
+        max_partners=par["max_partners"], radius_m=radius_m,
         max_yaw_deg=par["match_max_yaw_deg"], ratio=par["match_ratio"],
         threads=snakemake.threads)
     matching = time.perf_counter() - start
@@ -47,7 +51,8 @@ def main(snakemake):
                "matches_median": float(np.median(np.diff(corr.ptr))) if len(corr) else None,
                "matching_seconds": matching, "seconds": seconds}
     log.info("%s", summary)
-    write_parquet(pairs_table(names, pose_ids, corr, est), out.pairs, stage="poses", params=par,
+    write_parquet(pairs_table(names, pose_ids, corr, est), out.pairs, stage="poses",
+                  params={**par, "match_radius_m": radius_m},
                   inputs={"classes": inp.classes, "features": inp.features, "poses": inp.poses,
                           "camera": inp.camera})
     write_text(out.summary, json.dumps(summary, indent=2, sort_keys=True) + "\n")

@@ -44,8 +44,10 @@ def make_views(rng: np.random.Generator, *, grid: tuple[int, int] = (4, 3), spac
                headings: tuple[float, ...] = (0.0, 90.0, 180.0, 270.0),
                room: tuple[float, float, float] = (5.0, 4.0, 2.5), n_points: int = 3000,
                noise_px: float = 0.0, jitter_m: float = 0.02, jitter_deg: float = 1.0,
-               width: int = 320, height: int = 240, hfov_deg: float = 60.0) -> Views:
-    """Cameras at 1 m height on a grid centred in the room; a third of the points uniformly on the
+               width: int = 320, height: int = 240, hfov_deg: float = 60.0,
+               slope_deg: float = 0.0) -> Views:
+    """Cameras at 1 m height on a grid centred in the room (rising along x by ``slope_deg``: a
+    sloped path, the cameras still level); a third of the points uniformly on the
     walls, floor and ceiling, the rest scattered through the room outside a 0.5 m margin around
     the cameras (walls alone are planar in most views, a degenerate case for the essential
     matrix that the pose tests do not mean to exercise)."""
@@ -58,7 +60,8 @@ def make_views(rng: np.random.Generator, *, grid: tuple[int, int] = (4, 3), spac
     n_poses = len(nominal)
     pose_of_image = np.repeat(np.arange(n_poses), len(headings))
     yaw = np.tile(headings, n_poses) + rng.normal(0, jitter_deg, len(pose_of_image))
-    pose_c = np.c_[nominal + rng.normal(0, jitter_m, (n_poses, 2)), np.ones(n_poses)]
+    rise = (nominal[:, 0] - nominal[:, 0].mean()) * np.tan(np.radians(slope_deg))
+    pose_c = np.c_[nominal + rng.normal(0, jitter_m, (n_poses, 2)), 1.0 + rise]
     centres = pose_c[pose_of_image]
     tilt = Rotation.from_euler("xy", rng.normal(0, jitter_deg / 3, (len(yaw), 2)), degrees=True)
     R_wfc = level_world_from_cam(yaw) @ tilt.as_matrix()

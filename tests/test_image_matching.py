@@ -125,7 +125,8 @@ def test_descriptor_matches_alone_register_every_image(views):
                     heading_sigma_deg=1.5,
                     rotation=dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,
                                   max_iterations=50),
-                    translation=dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0),
+                    translation=dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
+                                     distance_sigma_m=0.05),
                     rng=np.random.default_rng(0))
     m = compare(fit.q_cam_from_world, fit.centres, fit.registered, views.q_cam_from_world,
                 views.centres, np.ones(views.n_images, dtype=bool))

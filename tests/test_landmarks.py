@@ -9,6 +9,7 @@ from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.features import DESCRIPTOR_SIZE, features_table
 from landmarkdb.landmarks import build, observations, representative
 from landmarkdb.pose_graph import grid_adjacency
+from landmarkdb.poses_tables import poses_table
 from landmarkdb.regions import regions_table, summary, visibility_world
 
 
@@ -60,9 +61,8 @@ def test_landmarks_pick_two_far_views_that_see_all_features():
                         "class": pa.array([r[3] for r in cls_rows], pa.int32())})
     regions = pa.table({"region": pa.array([0] * 4, pa.int32()), "pose": pa.array([0, 1, 2, 3], pa.int32()),
                         "features": pa.array([[0, 1]] * 4, pa.list_(pa.int32()))})
-    fitted = pa.table({"image": images, **{c: [0.5] * 4 for c in (
-        "qw_cam_from_world", "qx_cam_from_world", "qy_cam_from_world", "qz_cam_from_world",
-        "center_x", "center_y", "center_z")}})
+    fitted = poses_table("ours", images, np.full((4, 4), 0.5), np.full((4, 3), 0.5),
+                         np.ones(4, dtype=bool))
     obs = observations(classes, features)
     assert obs.num_rows == 7
     db = build(regions, obs, {p: (float(p), 0.0) for p in range(4)}, fitted)
@@ -72,3 +72,14 @@ def test_landmarks_pick_two_far_views_that_see_all_features():
     assert None not in x and x[0] == 10.0 and x[2] == 12.0
     desc = np.asarray(db.column("descriptor").combine_chunks().flatten()).reshape(-1, DESCRIPTOR_SIZE)
     assert np.array_equal(desc[0], base[0]) and np.array_equal(desc[1], base[1])
+    assert db.column("pose_unregistered_reason").null_count == db.num_rows
+    # a model view whose image the fit did not register: null pose (never NaN) and the reason
+    reason = np.array([None, None, "position: no pair", None], dtype=object)
+    unfitted = poses_table("ours", images, np.full((4, 4), 0.5), np.full((4, 3), 0.5),
+                           reason == None, reason)  # noqa: E711
+    db = build(regions, obs, {p: (float(p), 0.0) for p in range(4)}, unfitted)
+    at_c = np.asarray(db.column("image").to_pylist()) == "c.png"
+    assert at_c.any() and db.column("center_x").filter(pa.array(at_c)).null_count == at_c.sum()
+    assert set(db.column("pose_unregistered_reason").filter(pa.array(at_c)).to_pylist()) == {
+        "position: no pair"}
+    assert not np.isnan(db.column("center_x").to_numpy(zero_copy_only=False)[~at_c]).any()

@@ -8,11 +8,12 @@ from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
 from landmarkdb.motion import class_correspondences, estimate_pairs
-from landmarkdb.pose_fit import fit_poses, heading_prior_pairs, level_world_from_cam
+from landmarkdb.pose_fit import (NO_ROTATION, NOT_RIGID, fit_poses, heading_prior_pairs,
+                                level_world_from_cam)
 from landmarkdb.pose_metrics import compare
 
 ROTATION = dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
-TRANSLATION = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0)
+TRANSLATION = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0, distance_sigma_m=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -92,3 +93,75 @@ def test_no_usable_pair_registers_nothing(heading_sigma_deg):
                        translation=TRANSLATION, rng=np.random.default_rng(0))
     assert not result.registered.any() and np.isnan(result.centres).all()
     assert result.diagnostics["scale_m_per_unit"] is None
+
+
+def _pairs(views):
+    img, kp, cls = views.class_rows()
+    corr = class_correspondences(img, kp, cls, views.pose_of_image, 20, 30)
+    est = estimate_pairs(corr, views.xy, views.K, method="accurate", threshold_px=1.0,
+                         confidence=0.999, max_iters=10000, sigma0_px=0.25,
+                         homography_ratio=0.8, threads=2)
+    return est.hypotheses(corr)
+
+
+def _truth(views):
+    return views.q_cam_from_world, views.centres, np.ones(views.n_images, dtype=bool)
+
+
+@pytest.fixture(scope="module")
+def forward_chain():
+    # a car's forward drive: 8 poses in a line, every camera looking along it
+    views = make_views(np.random.default_rng(0), grid=(8, 1), spacing=0.4, headings=(0.0,),
+                       room=(8.0, 4.0, 2.5), noise_px=0.3)
+    return views, _pairs(views)
+
+
+def test_a_forward_chain_registers_with_the_nominal_distances(forward_chain):
+    views, hyp = forward_chain
+    result = fit(views, hyp)
+    m = compare(*(result.q_cam_from_world, result.centres, result.registered), *_truth(views))
+    assert m["registered"] == views.n_images
+    assert result.diagnostics["poses_fixed_by_distance_prior"] == 6  # all but the first pair
+    assert m["rot_err_deg_median"] < 0.1 and m["pos_err_m_median"] < 0.03
+    assert all(r is None for r in result.reason)
+
+
+def test_directions_alone_leave_the_chain_unregistered_and_say_why(forward_chain):
+    views, hyp = forward_chain
+    result = fit_poses(views.pose_of_image, views.nominal_xy, views.yaw_deg, views.K[0, 0], hyp,
+                       heading_sigma_deg=1.5, rotation=ROTATION,
+                       translation=dict(TRANSLATION, distance_sigma_m=0.0),
+                       rng=np.random.default_rng(0))
+    assert result.registered.sum() == 2
+    assert set(result.reason[~result.registered]) == {NOT_RIGID}
+    assert "distance_sigma_m" in NOT_RIGID  # the message names the setting
+    assert result.diagnostics["unregistered_poses"] == [2, 3, 4, 5, 6, 7]
+
+
+def test_a_pose_seen_by_no_pair_gets_a_reason_not_a_pose(views_and_pairs):
+    views, hyp = views_and_pairs
+    lone = views.pose_of_image == 7
+    drop = lone[hyp["a"]] | lone[hyp["b"]]
+    cut = {k: v[~drop] for k, v in hyp.items() if len(v) == len(drop)}
+    cut.update({k: v for k, v in hyp.items() if k not in cut})
+    result = fit(views, cut)
+    assert not result.registered[lone].any() and result.registered[~lone].all()
+    assert set(result.reason[lone]) == {NO_ROTATION}  # no pair reaches its images at all
+    assert result.diagnostics["unregistered_images"] == {NO_ROTATION: int(lone.sum())}
+    assert result.diagnostics["unregistered_poses"] == [7]
+
+
+def test_a_sloped_path_is_not_tilted():
+    # the path rises 6° along x; the cameras stay level. Levelling the centres' plane would
+    # tilt every camera by 6°; levelling with the cameras' up keeps them level
+    views = make_views(np.random.default_rng(1), grid=(5, 3), noise_px=0.3, slope_deg=6.0)
+    result = fit(views, _pairs(views))
+    m = compare(result.q_cam_from_world, result.centres, result.registered, *_truth(views))
+    assert m["registered"] == views.n_images
+    assert m["tilt_err_deg_median"] < 0.5
+    d = result.diagnostics
+    assert d["path_plane_tilt_deg"] == pytest.approx(6.0, abs=1.0)
+    assert d["camera_tilt_deg_median"] < 0.5
+    # heights follow the slope: z rises by tan 6° per metre of x
+    c = result.centres[result.registered]
+    assert np.polyfit(c[:, 0], c[:, 2], 1)[0] == pytest.approx(np.tan(np.radians(6.0)), abs=0.02)

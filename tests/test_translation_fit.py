@@ -158,3 +158,35 @@ def test_dense_and_sparse_eigensolvers_agree(monkeypatch):
     sparse = solve_system(len(pos), u, v, T, np.ones(len(u)), 0, rng)
     assert np.allclose(dense[0], sparse[0], atol=1e-9) and np.allclose(dense[1], sparse[1])
     assert dense[2] == pytest.approx(sparse[2], rel=1e-6)
+
+
+def test_a_collinear_chain_is_fixed_by_the_distance_prior():
+    # a forward drive: every direction lies along the line, so directions alone leave each
+    # node free to slide (the thesis's construction stops after the first pair)
+    rng = np.random.default_rng(9)
+    pos = np.c_[np.arange(12) * 1.0, rng.normal(0, 0.02, 12), np.zeros(12)]
+    u, v = near_pairs(pos, radius=3.5)
+    T = perturb(directions(pos, u, v), 0.2, rng)
+    w = np.full(len(u), 1e6)
+    alone = fit_positions(len(pos), u, v, T, w, **FIT, rng=rng)
+    assert alone.registered.sum() == 2
+    nominal = np.linalg.norm(pos[v] - pos[u], axis=1) + rng.normal(0, 0.05, len(u))
+    fit = fit_positions(len(pos), u, v, T, w, **FIT, rng=rng, prior_distance=nominal,
+                        prior_weight=np.full(len(u), 0.05**-2))
+    assert fit.registered.all() and fit.connected.all()
+    assert fit.rigid.sum() == 2  # the rest rests on the prior, and says so
+    # the prior fixes the scale in metres: the best similarity onto the truth does not rescale
+    assert align_similarity(fit.positions, pos)[0] == pytest.approx(1.0, abs=0.02)
+    assert np.median(aligned_error(fit.positions, pos)) < 0.05
+
+
+def test_the_distance_prior_leaves_a_rigid_grid_as_the_directions_fix_it():
+    rng = np.random.default_rng(10)
+    pos = grid_nodes(5, 4, rng)
+    u, v = near_pairs(pos)
+    T = directions(pos, u, v)
+    wrong = np.linalg.norm(pos[v] - pos[u], axis=1) * rng.uniform(0.8, 1.2, len(u))
+    fit = fit_positions(len(pos), u, v, T, np.full(len(u), 1e6), **FIT, rng=rng,
+                        prior_distance=wrong, prior_weight=np.full(len(u), 0.05**-2))
+    assert fit.registered.all() and fit.rigid.all()
+    assert aligned_error(fit.positions, pos).max() < 1e-3  # exact directions win

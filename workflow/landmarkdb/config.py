@@ -64,5 +64,7 @@ def validate_config(config: dict, schema_path: str | os.PathLike) -> None:
     if not problems:
         for name, preset in config["render"]["presets"].items():
             problems += check_preset(name, preset)
+        if config["poses"]["downstream"] == "ours_refined" and not config["poses"]["refine"]["enabled"]:
+            problems.append("poses.downstream: ours_refined needs poses.refine.enabled: true")
     if problems:
         raise ConfigError("invalid configuration:\n  " + "\n  ".join(problems))

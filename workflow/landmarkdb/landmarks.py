@@ -6,7 +6,8 @@ descriptor closest to the class mean: a real SIFT vector, robust to outliers), a
 (SPEC U12 leaves "extremes" open; farthest apart gives the widest baseline for localisation). A
 region without two such images falls back to the images that see most of its k features. Each
 view row holds the features' pixel positions in that image (null where it does not see one) and
-the view's fitted pose.
+the view's fitted pose: null, never NaN, where the fit did not register that image, with the
+fit's reason in ``pose_unregistered_reason``.
 """
 
 from __future__ import annotations
@@ -33,8 +34,9 @@ LANDMARKS_SCHEMA = pa.schema([
     ("center_x", pa.float64()),
     ("center_y", pa.float64()),
     ("center_z", pa.float64()),
+    ("pose_unregistered_reason", pa.string()),
 ])
-_POSE_COLS = LANDMARKS_SCHEMA.names[8:]
+_POSE_COLS = LANDMARKS_SCHEMA.names[8:15]
 
 
 def observations(classes: pa.Table, features: pa.Table) -> pa.Table:
@@ -87,7 +89,10 @@ def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, floa
     obs_xy = np.c_[np.asarray(obs.column("x")), np.asarray(obs.column("y"))]
     obs_desc = descriptors(obs)
     fitted_by_image = {img: i for i, img in enumerate(fitted.column("image").to_pylist())}
-    fitted_pose = {c: np.asarray(fitted.column(c)) for c in _POSE_COLS}
+    fitted_pose = {c: fitted.column(c).to_pylist() for c in _POSE_COLS}
+    fitted_ok = fitted.column("registered").to_pylist()
+    fitted_reason = (fitted.column("unregistered_reason").to_pylist()
+                     if "unregistered_reason" in fitted.column_names else [None] * len(fitted_ok))
 
     reg_id = np.asarray(regions.column("region"))
     reg_pose = np.asarray(regions.column("pose"))
@@ -121,8 +126,12 @@ def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, floa
                 rows["y"].append(float(obs_xy[hit[0], 1]) if len(hit) else None)
                 rows["descriptor"].append(rep_cache[int(f)])
                 k = fitted_by_image.get(str(images[v]))
+                ok = k is not None and fitted_ok[k]
                 for c in _POSE_COLS:
-                    rows[c].append(float(fitted_pose[c][k]) if k is not None else None)
+                    rows[c].append(fitted_pose[c][k] if ok else None)
+                rows["pose_unregistered_reason"].append(
+                    None if ok else (fitted_reason[k] or "not registered") if k is not None
+                    else "no fitted pose")
     desc = np.array(rows.pop("descriptor"), np.uint8).reshape(-1, DESCRIPTOR_SIZE)
     cols = {name: pa.array(vals, LANDMARKS_SCHEMA.field(name).type) for name, vals in rows.items()}
     cols["descriptor"] = pa.FixedSizeListArray.from_arrays(pa.array(desc.reshape(-1), pa.uint8()),

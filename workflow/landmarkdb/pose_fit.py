@@ -4,11 +4,17 @@ From the pair hypotheses (a, b) with R^(ab) = cam_b_from_cam_a and unit t^(ab) (
 R_ab = (R^(ab))ᵀ feeds the rotation fit (``rotation_fit``), and the direction from c_a to c_b
 in camera a, t_ab = −(R^(ab))ᵀ t^(ab), of the hypothesis the rotation fit kept, rotated into
 the world by the fitted R_a, feeds the translation fit over pose nodes (``translation_fit``:
-the images of one pose share one position). The result, in the frame of the first camera and at
-arbitrary scale, is brought onto the nominal positions (x, y, 0) of poses.csv by a similarity,
-so z is the height above the plane of the nominal grid. An image is registered when both its
-orientation and its pose's position are; with fewer than three positions (no similarity to fit)
-nothing is.
+the images of one pose share one position). With ``distance_sigma_m`` > 0 the nominal distance
+of every pair's poses enters the translation fit as a prior (σ = distance_sigma_m), so chains of
+parallel directions (a forward drive) are fixed too; the pair weights, about 1 / (f² var θ),
+become inverse variances in metres, f² w / d², for that system (a direction off by θ moves the
+far centre by d θ). The result, in the frame of the first camera, is levelled with the cameras'
+own up direction (nominal cameras are level: ``alignment.levelling_rotation``), then turned about
+z, scaled and shifted onto the nominal x, y of poses.csv (``alignment.align_horizontal``), so z
+is the height relative to the mean camera height and a sloped path stays sloped. The cameras'
+residual tilt and the slope of the centres' plane are reported. An image is registered when both
+its orientation and its pose's position are; every other image gets a reason (``reason``), and
+with fewer than two positions (no frame to fit) nothing is registered.
 
 Heading prior: the images of one pose see disjoint parts of the room when their headings differ
 by more than the field of view, so image pairs alone often leave one rotation component per
@@ -29,18 +35,30 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import quaternion as quat
-from .alignment import align_similarity, transform_poses
+from .alignment import (align_horizontal, levelling_rotation, plane_tilt_deg, tilt_deg,
+                        transform_poses)
 from .rotation_fit import fit_rotations
 from .translation_fit import fit_positions, world_directions
 
 
+NO_ROTATION = "rotation: no pair links the image to the largest group of linked images"
+NO_PAIR = "position: no image pair of this pose is kept by the rotation fit"
+NOT_CONNECTED = "position: the pose's pairs do not reach the largest group of linked poses"
+NOT_RIGID = ("position: directions alone do not fix the pose (parallel directions; set "
+             "poses.translation.distance_sigma_m > 0 to use the nominal distances)")
+OUTLIERS = "position: every pair of the pose disagrees with the fit (dropped as outliers)"
+NO_FRAME = "position: fewer than two poses placed, no frame to fit"
+
+
 @dataclass(frozen=True)
 class PoseFit:
-    """Per image: cam_from_world quaternion (w-first), centre, registered; plus diagnostics."""
+    """Per image: cam_from_world quaternion (w-first), centre, registered, and why an image is
+    not registered (``reason``: None where registered); plus diagnostics."""
 
     q_cam_from_world: np.ndarray
     centres: np.ndarray
     registered: np.ndarray
+    reason: np.ndarray
     diagnostics: dict
 
 
@@ -73,7 +91,8 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
     yaw_deg (n,) nominal headings; hypotheses: one row per motion hypothesis with keys a, b
     (images), pair (id shared by the hypotheses of one pair), homography (bool), q_b_from_a,
     t_b_from_a, weight (the pair's); rotation: {max_residual_deg, robust_rounds, tol,
-    max_iterations}; translation: {max_residual_deg, robust_rounds, parallel_deg}.
+    max_iterations}; translation: {max_residual_deg, robust_rounds, parallel_deg,
+    distance_sigma_m (0 = directions only, the thesis's fit)}.
     """
     n = len(pose_of_image)
     n_poses = len(nominal_xy)
@@ -98,21 +117,30 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
     use = rot.kept[: len(a)]
     T = world_directions(rot.q_world_from_cam, a[use], t_cam_a[use])
     u, v = pose_of_image[a[use]], pose_of_image[b[use]]
-    tra = fit_positions(n_poses, u, v, T, w[use],
+    sigma_d = translation["distance_sigma_m"]
+    prior = {}
+    w_t = w[use]
+    if sigma_d > 0:
+        d = np.linalg.norm(nominal_xy[v] - nominal_xy[u], axis=1)
+        d_floor = np.maximum(d, 0.01 * np.median(d)) if len(d) else d
+        w_t = focal_px**2 * w_t / d_floor**2
+        prior = {"prior_distance": d, "prior_weight": np.full(len(d), sigma_d**-2)}
+    tra = fit_positions(n_poses, u, v, T, w_t,
                         max_residual_deg=translation["max_residual_deg"],
                         robust_rounds=translation["robust_rounds"],
-                        parallel_deg=translation["parallel_deg"], rng=rng)
+                        parallel_deg=translation["parallel_deg"], rng=rng, **prior)
     nodes = tra.registered
     registered = rot.registered & nodes[pose_of_image]
     q_cfw = quat.conjugate(rot.q_world_from_cam)
     centres = tra.positions[pose_of_image]
-    s = None
-    if nodes.sum() >= 3:  # a similarity onto the nominal grid needs three positions
-        target = np.c_[nominal_xy, np.zeros(n_poses)]
-        s, R, t = align_similarity(tra.positions[nodes], target[nodes])
-        q_cfw, centres = transform_poses(q_cfw, centres, s, R, t)
+    s, frame = None, {}
+    if registered.any() and nodes.sum() >= 2:
+        q_cfw, centres, s, frame = level_and_place(q_cfw, centres, registered,
+                                                    tra.positions[nodes], nominal_xy[nodes])
     else:
         registered[:] = False
+    reason = _reasons(pose_of_image, rot.registered, tra, u, v, n_poses, registered,
+                      sigma_d == 0)
     q_cfw[~registered] = np.nan
     centres[~registered] = np.nan
     diagnostics = {
@@ -127,10 +155,48 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
         "rotation_iterations": rot.iterations,
         "singular_value_ratio": (tra.singular_ratio if np.isfinite(tra.singular_ratio)
                                  else None),
-        "poses_registered": int(nodes.sum()),
+        "poses_registered": int(np.unique(pose_of_image[registered]).size),
+        "poses_fixed_by_distance_prior": int(np.count_nonzero(nodes & ~tra.rigid)),
         "scale_m_per_unit": s,
+        **frame,
+        "unregistered_images": {r: int(np.count_nonzero(reason == r))
+                                for r in sorted(set(reason[~registered].tolist()))},
+        "unregistered_poses": np.unique(pose_of_image[~registered]).tolist(),
     }
-    return PoseFit(q_cfw, centres, registered, diagnostics)
+    return PoseFit(q_cfw, centres, registered, reason, diagnostics)
+
+
+def level_and_place(q_cfw: np.ndarray, centres: np.ndarray, registered: np.ndarray,
+                     node_positions: np.ndarray, node_nominal_xy: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, float, dict]:
+    """Our frame for fitted poses: level with the registered cameras' up, then turn about z,
+    scale and shift the pose positions ``node_positions`` onto ``node_nominal_xy``. Returns the
+    moved poses, the scale, and the cameras' tilt after levelling and the slope of the
+    positions' plane (degrees)."""
+    L = levelling_rotation(quat.to_matrix(quat.conjugate(q_cfw[registered])))
+    q_cfw, centres = transform_poses(q_cfw, centres, 1.0, L, np.zeros(3))
+    s, R, t = align_horizontal(node_positions @ L.T, node_nominal_xy)
+    q_cfw, centres = transform_poses(q_cfw, centres, s, R, t)
+    tilt = tilt_deg(quat.to_matrix(quat.conjugate(q_cfw[registered])))
+    frame = {"camera_tilt_deg_median": float(np.median(tilt)),
+             "camera_tilt_deg_max": float(tilt.max()),
+             "path_plane_tilt_deg": plane_tilt_deg(s * node_positions @ L.T)}
+    return q_cfw, centres, s, frame
+
+
+def _reasons(pose_of_image: np.ndarray, rotation_registered: np.ndarray, tra, u: np.ndarray,
+             v: np.ndarray, n_poses: int, registered: np.ndarray, no_prior: bool) -> np.ndarray:
+    """Per image, why it is not registered (the first step that failed), None where it is."""
+    has_pair = np.zeros(n_poses, dtype=bool)
+    has_pair[u] = has_pair[v] = True
+    pose = pose_of_image
+    reason = np.full(len(pose), NO_FRAME, dtype=object)
+    reason[~tra.registered[pose] & tra.connected[pose]] = NOT_RIGID if no_prior else OUTLIERS
+    reason[~tra.connected[pose]] = NOT_CONNECTED
+    reason[~has_pair[pose]] = NO_PAIR
+    reason[~rotation_registered] = NO_ROTATION
+    reason[registered] = None
+    return reason
 
 
 def _nanmedian(x: np.ndarray) -> float | None:

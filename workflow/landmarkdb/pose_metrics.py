@@ -2,8 +2,12 @@
 
 The estimate is first brought into the reference's frame by the similarity that best maps its
 centres onto the reference centres (over images registered by both), the usual way to compare
-reconstructions whose gauge is arbitrary. Rotation error: angle of R_est R_refᵀ of the
-cam_from_world rotations; position error: distance between camera centres.
+reconstructions whose gauge is arbitrary; for centres on a line (a straight drive), which leave
+the rotation about the line free, the rotation is the mean camera rotation between the frames
+instead. Rotation error: angle of R_est R_refᵀ of the cam_from_world rotations; position error:
+distance between camera centres; tilt error: angle between the two world up (+z) directions seen
+from each camera, without any alignment (a method leaning by a constant rotation, which the
+alignment would hide).
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import quaternion as quat
-from .alignment import align_poses
+from .alignment import align_by_rotations, align_poses
 
 
 def compare(q_est: np.ndarray, c_est: np.ndarray, reg_est: np.ndarray, q_ref: np.ndarray,
@@ -21,15 +25,30 @@ def compare(q_est: np.ndarray, c_est: np.ndarray, reg_est: np.ndarray, q_ref: np
     out: dict[str, float | int] = {"registered": int(reg_est.sum()), "compared": int(common.sum())}
     if common.sum() < 3:
         return out | {"rot_err_deg_median": None, "rot_err_deg_max": None,
-                      "pos_err_m_median": None}
-    q, c = align_poses(q_est, c_est, common, c_ref)
+                      "pos_err_m_median": None, "tilt_err_deg_median": None}
+    # up error in the method's own frame (ours and COLMAP's are put into the nominal, z-up one)
+    tilt = np.degrees(np.arccos(np.clip(np.sum(
+        quat.to_matrix(q_est[common])[:, :, 2] * quat.to_matrix(q_ref[common])[:, :, 2],
+        axis=1), -1.0, 1.0)))
+    if _collinear(c_ref[common]):
+        q, c = align_by_rotations(q_est, c_est, common, q_ref, c_ref)
+    else:
+        q, c = align_poses(q_est, c_est, common, c_ref)
     rot = quat.angle_deg(q[common], q_ref[common])
     pos = np.linalg.norm(c[common] - c_ref[common], axis=1)
     return out | {"rot_err_deg_median": float(np.median(rot)), "rot_err_deg_max": float(rot.max()),
-                  "pos_err_m_median": float(np.median(pos))}
+                  "pos_err_m_median": float(np.median(pos)),
+                  "tilt_err_deg_median": float(np.median(tilt))}
+
+
+def _collinear(points: np.ndarray) -> bool:
+    """Centres whose spread across is under a tenth of their length (a straight drive)."""
+    sv = np.linalg.svd(points - points.mean(axis=0), compute_uv=False)
+    return bool(sv[1] < 0.1 * sv[0])
 
 
 ESTIMATES = ("ours", "colmap_incremental", "colmap_global")
+OPTIONAL = ("ours_refined",)  # present when its rule ran (poses.refine.enabled)
 
 
 def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
@@ -38,11 +57,12 @@ def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
 
     Errors are against "truth" when it is among ``methods``; otherwise ours and COLMAP's global
     model are compared with COLMAP's incremental model, and that one with ours. ``seconds`` is
-    the time from the same matches to poses: ours = pair estimation + fit, COLMAP = its two-view
-    verification + mapping (the parts are reported too).
+    the time from the same matches to poses: ours = pair estimation + fit, ours_refined = that
+    plus the bundle adjustment, COLMAP = its two-view verification + mapping (the parts are
+    reported too).
     """
     out: dict = {"images": int(len(next(iter(methods.values()))[2]))}
-    for m in ESTIMATES:
+    for m in (*ESTIMATES, *(m for m in OPTIONAL if m in methods)):
         ref = "truth" if "truth" in methods else ("ours" if m == "colmap_incremental"
                                                   else "colmap_incremental")
         out[m] = compare(*methods[m], *methods[ref]) | {"reference": ref}
@@ -50,6 +70,10 @@ def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
     ours = timings["ours"]
     out["ours"] |= {"seconds": pairs["seconds"] + ours["fit_seconds"],
                     "pair_seconds": pairs["seconds"]} | ours
+    if "ours_refined" in out:
+        refined = timings["ours_refined"]
+        out["ours_refined"] |= {"seconds": out["ours"]["seconds"] + refined["refine_seconds"]
+                                } | refined
     for m in ESTIMATES[1:]:
         t = timings[m]
         out[m] |= {"seconds": database["verify_seconds"] + t["map_seconds"],

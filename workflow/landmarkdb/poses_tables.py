@@ -129,16 +129,52 @@ def read_pairs(table: pa.Table, names: list[str], source: str) -> dict[str, np.n
     }
 
 
+def read_pair_inliers(table: pa.Table, names: list[str], source: str
+                      ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Per estimated pair (weight > 0) of pairs.parquet: image indices a, b and its inlier
+    matches as (m, 2) keypoint indices (shared by the pair's hypotheses: one row read)."""
+    pair = np.asarray(table.column("pair"), dtype=np.int64)
+    _, first = np.unique(pair, return_index=True)
+    first = first[np.asarray(table.column("weight"))[first] > 0]
+    rows = table.take(pa.array(first))
+    a = image_index(rows.column("image_a"), names, source)
+    b = image_index(rows.column("image_b"), names, source)
+    ka, kb, inl = (rows.column(c).combine_chunks() for c in ("keypoint_a", "keypoint_b", "inlier"))
+    off = np.asarray(ka.offsets)
+    flat = np.c_[np.asarray(ka.values), np.asarray(kb.values)]
+    mask = np.asarray(inl.values, dtype=bool)
+    return a, b, [flat[off[k]:off[k + 1]][mask[off[k]:off[k + 1]]] for k in range(len(a))]
+
+
 def poses_table(method: str, names: list[str], q_cam_from_world: np.ndarray,
-                centres: np.ndarray, registered: np.ndarray) -> pa.Table:
-    """Rows of poses.parquet for one method (NaN pose where not registered)."""
+                centres: np.ndarray, registered: np.ndarray,
+                reason: np.ndarray | None = None) -> pa.Table:
+    """Rows of poses.parquet for one method: null pose where not registered, and in
+    ``unregistered_reason`` why (the method's reason, else "not registered by <method>")."""
     n = len(names)
+    registered = np.asarray(registered, dtype=bool)
+    if reason is None:
+        reason = np.where(registered, None, f"not registered by {method}")
     cols = {"image": pa.array(names, pa.string()),
             "method": pa.array([method] * n, pa.string())}
-    cols |= {c: pa.array(q_cam_from_world[:, k]) for k, c in enumerate(QUAT_CFW)}
-    cols |= {c: pa.array(centres[:, k]) for k, c in enumerate(CENTRE)}
-    cols["registered"] = pa.array(np.asarray(registered, dtype=bool))
+    cols |= {c: pa.array(q_cam_from_world[:, k], mask=~registered)
+             for k, c in enumerate(QUAT_CFW)}
+    cols |= {c: pa.array(centres[:, k], mask=~registered) for k, c in enumerate(CENTRE)}
+    cols["registered"] = pa.array(registered)
+    cols["unregistered_reason"] = pa.array([None if r else x for r, x in
+                                            zip(registered.tolist(), list(reason))], pa.string())
     return pa.table(cols)
+
+
+def read_reason(table: pa.Table, names: list[str], source: str) -> np.ndarray | None:
+    """``unregistered_reason`` of a one-method poses table in ``names`` order (None = registered);
+    None for a table written before the column existed (``poses_table`` then says why)."""
+    if "unregistered_reason" not in table.column_names:
+        return None
+    idx = image_index(table.column("image"), names, source)
+    out = np.full(len(names), None, dtype=object)
+    out[idx] = table.column("unregistered_reason").to_pylist()
+    return out
 
 
 def read_method(table: pa.Table, names: list[str], source: str
@@ -147,10 +183,15 @@ def read_method(table: pa.Table, names: list[str], source: str
     idx = image_index(table.column("image"), names, source)
     n = len(names)
     q, c, reg = np.full((n, 4), np.nan), np.full((n, 3), np.nan), np.zeros(n, dtype=bool)
-    q[idx] = np.c_[tuple(np.asarray(table.column(k)) for k in QUAT_CFW)]
-    c[idx] = np.c_[tuple(np.asarray(table.column(k)) for k in CENTRE)]
+    q[idx] = np.c_[tuple(_floats(table.column(k)) for k in QUAT_CFW)]
+    c[idx] = np.c_[tuple(_floats(table.column(k)) for k in CENTRE)]
     reg[idx] = np.asarray(table.column("registered"))
     return q, c, reg
+
+
+def _floats(column: pa.ChunkedArray) -> np.ndarray:
+    """A float column as numpy, null as NaN."""
+    return column.to_numpy(zero_copy_only=False).astype(np.float64)
 
 
 def read_truth(cameras: pa.Table, names: list[str], source: str

@@ -17,7 +17,15 @@ The sign is chosen so that most a_e are positive; the ratio of the two smallest 
 tells whether the null space is one-dimensional (a unique solution up to scale).
 
 Only nodes reached by the incremental construction of SPEC §3.5 are solved for (see
-``fit_positions``). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the
+``fit_positions``), unless a distance prior is given. Directions alone cannot fix the distances
+along a chain of parallel directions (a car driving straight, a row of poses): every c_k on the
+line may slide, the null space has one dimension per such node, and the thesis's construction
+stops after two nodes (a 51-frame forward sequence registered 2 poses). The prior adds one row
+√λ_e (a_e − d_e) per pair, with d_e the nominal distance of its poses (poses.csv, or odometry),
+which makes the system inhomogeneous and its solution metric (``solve_with_prior``): every node
+of the largest component of the kept pairs is then determined, the directions fix everything
+they can (a rigid triangle is unchanged by a consistent prior) and the prior only what they
+cannot. The weights are inverse variances in metres (``pose_fit`` converts the pair weights). Robustness: a pair whose direction T_e disagrees with c_v − c_u at the
 solution by more than a threshold (or whose a_e came out negative) is dropped and the system
 solved again; the threshold schedule is the rotation fit's (halving from
 2^(rounds−1) × max_residual_deg, then repeating at max_residual_deg until nothing changes).
@@ -39,6 +47,7 @@ from scipy.spatial.transform import Rotation
 from .rotation_fit import largest_component
 
 _DENSE_MAGNITUDES = 100  # systems of at most this many pairs are solved densely
+_VARIANCE_ROUNDS = 10  # at most this many solves to rescale the direction weights (prior only)
 
 
 @dataclass(frozen=True)
@@ -50,7 +59,12 @@ class TranslationFit:
     kept:            (r,) bool, pairs used in the final solve.
     magnitudes:      (r,) fitted a_e (NaN for pairs not used).
     residual_deg:    (r,) angle between T_e and c_v − c_u at the solution (NaN if unregistered).
-    singular_ratio:  σ_2 / σ_1 of the two smallest singular values of WA (large = unique).
+    singular_ratio:  σ_2 / σ_1 of the two smallest singular values of WA (large = unique; NaN
+                     with the distance prior, whose system is not homogeneous).
+    rigid:           (n,) bool, registered nodes that the directions alone fix (reached by the
+                     incremental construction of SPEC §3.5); the others rest on the prior.
+    connected:       (n,) bool, nodes of the largest component of all the given pairs (before
+                     any is dropped).
     """
 
     positions: np.ndarray
@@ -59,6 +73,8 @@ class TranslationFit:
     magnitudes: np.ndarray
     residual_deg: np.ndarray
     singular_ratio: float
+    rigid: np.ndarray
+    connected: np.ndarray
 
 
 def world_directions(q_world_from_cam: np.ndarray, image: np.ndarray,
@@ -137,6 +153,43 @@ def solve_system(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndar
     return pos, a, ratio
 
 
+def solve_with_prior(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray,
+                     distance: np.ndarray, prior_weight: np.ndarray, gauge: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Positions (n, 3) with c_gauge = 0 and distances (r,) minimising
+    Σ k w_e ‖a_e T_e − (c_v − c_u)‖² + Σ λ_e (a_e − d_e)² subject to Σ a_e = Σ d_e: the
+    thesis's rows plus the distance prior, a sparse linear least-squares problem with one linear
+    constraint (normal equations, one sparse factorisation, two solves; positive definite when
+    the pairs connect all n nodes and every λ_e > 0).
+
+    The direction rows' residuals shrink with the scale of the solution, so without the
+    constraint every distance comes out shorter than the prior's (on room-tiny 1/1500 of it: the
+    prior's pull is weak against directions weighted as precisely as rotations). ``k`` ≤ 1 then
+    lowers the direction weights until their weighted residuals are no larger than expected, 2
+    per pair (a one-sided variance-component estimate, a few solves), so that the prior, not the
+    directions' noise, decides the distances along chains of parallel directions."""
+    r = len(u)
+    n_c = 3 * (n - 1)
+    P = sp.csr_array((np.sqrt(prior_weight), (np.arange(r), n_c + np.arange(r))),
+                     shape=(r, n_c + r))
+    b = np.r_[np.zeros(3 * r), np.sqrt(prior_weight) * distance]
+    e = np.r_[np.zeros(n_c), np.ones(r)]
+    k = 1.0
+    for _ in range(_VARIANCE_ROUNDS):
+        WA = system_matrix(n, u, v, T, k * w, gauge)
+        A = sp.vstack([WA, P]).tocsr()
+        lu = _factorise((A.T @ A).tocsc())
+        x, y = lu.solve(A.T @ b), lu.solve(e)
+        x = x + (distance.sum() - e @ x) / (e @ y) * y  # the constraint, by its multiplier
+        chi2 = float(np.sum((WA @ x) ** 2)) / (2 * r)
+        if chi2 < 1.01:  # only ever lowered: consistent directions may fit far better than
+            break        # their weights say, and need no rescaling
+        k /= chi2
+    pos = np.zeros((n, 3))
+    pos[np.arange(n) != gauge] = x[:n_c].reshape(-1, 3)
+    return pos, x[n_c:]
+
+
 def _factorise(A: sp.spmatrix):
     """Sparse LU of a symmetric positive (semi)definite matrix, preferring diagonal pivots."""
     return splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
@@ -153,13 +206,16 @@ def direction_residuals_deg(pos: np.ndarray, u: np.ndarray, v: np.ndarray,
 
 def fit_positions(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.ndarray, *,
                   max_residual_deg: float, robust_rounds: int, parallel_deg: float,
-                  rng: np.random.Generator) -> TranslationFit:
+                  rng: np.random.Generator, prior_distance: np.ndarray | None = None,
+                  prior_weight: np.ndarray | None = None) -> TranslationFit:
     """Robust weighted fit of n node positions from unit directions T_e (from node u_e to v_e).
 
-    Each solve covers only the nodes that the incremental construction (SPEC §3.5, started from
-    the heaviest kept pair) reaches within the largest component of the kept pairs: there the
-    solution is unique up to scale, whereas a node tied by parallel directions only would let
-    the null space grow and smear every position.
+    Without a prior, each solve covers only the nodes that the incremental construction (SPEC
+    §3.5, started from the heaviest kept pair) reaches within the largest component of the kept
+    pairs: there the solution is unique up to scale, whereas a node tied by parallel directions
+    only would let the null space grow and smear every position. With ``prior_distance`` d_e and
+    ``prior_weight`` λ_e (r,) per pair, every node of that component is solved for, in the
+    units of d_e (``solve_with_prior``).
     """
     u, v = np.asarray(u, dtype=np.int64), np.asarray(v, dtype=np.int64)
     T = np.asarray(T, dtype=np.float64)
@@ -171,24 +227,30 @@ def fit_positions(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.nda
     thresholds = [max_residual_deg * 2.0**k for k in reversed(range(robust_rounds))]
     kept = np.all(np.isfinite(T), axis=1)
     pos, a, ratio = np.full((n, 3), np.nan), np.full(len(u), np.nan), float("nan")
-    nodes = np.zeros(n, dtype=bool)
+    connected = largest_component(n, u[kept], v[kept])
+    nodes = rigid = np.zeros(n, dtype=bool)
     for k in range(2 * robust_rounds + 1):
         comp = largest_component(n, u[kept], v[kept])
         inner = kept & comp[u] & comp[v]
         if not inner.any():
-            nodes[:] = False
+            nodes = rigid = np.zeros(n, dtype=bool)
             pos[:], a[:] = np.nan, np.nan
             break
         order = np.flatnonzero(inner)
         first = order[np.argmax(w[order])]
         sel = np.r_[first, order[order != first]]
-        nodes = incrementally_solvable(n, u[sel], v[sel], T[sel], parallel_deg)
+        rigid = incrementally_solvable(n, u[sel], v[sel], T[sel], parallel_deg)
+        nodes = rigid if prior_distance is None else comp
         use = kept & nodes[u] & nodes[v]
         idx = np.flatnonzero(nodes)
         local = np.full(n, -1)
         local[idx] = np.arange(len(idx))
-        lp, a_use, ratio = solve_system(len(idx), local[u[use]], local[v[use]], T[use], w[use],
-                                        0, rng)
+        if prior_distance is None:
+            lp, a_use, ratio = solve_system(len(idx), local[u[use]], local[v[use]], T[use],
+                                            w[use], 0, rng)
+        else:
+            lp, a_use = solve_with_prior(len(idx), local[u[use]], local[v[use]], T[use], w[use],
+                                         prior_distance[use], prior_weight[use], 0)
         pos = np.full((n, 3), np.nan)
         pos[idx] = lp
         a = np.full(len(u), np.nan)
@@ -202,7 +264,7 @@ def fit_positions(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.nda
         kept = new_kept
     kept &= nodes[u] & nodes[v]
     res = direction_residuals_deg(pos, u, v, T)
-    return TranslationFit(pos, nodes, kept, a, res, ratio)
+    return TranslationFit(pos, nodes, kept, a, res, ratio, rigid & nodes, connected)
 
 
 def incrementally_solvable(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray,

@@ -151,6 +151,9 @@ def poses_gather_inputs(wildcards):
         "ours": f"{root}/poses/ours.parquet",
         "ours_summary": f"{root}/poses/ours.json",
     }
+    if config["poses"]["refine"]["enabled"]:
+        inputs["ours_refined"] = f"{root}/poses/ours_refined.parquet"
+        inputs["ours_refined_summary"] = f"{root}/poses/ours_refined.json"
     for mapper in ("incremental", "global"):
         inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
         inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"

@@ -43,6 +43,30 @@ rule poses_ours:
         "../scripts/poses_ours.py"
 
 
+# Optional refinement of our fit (config poses.refine.enabled): bundle adjustment of our poses and
+# the points of the pairs' inlier correspondences (pycolmap), written as the method ours_refined.
+rule poses_refine:
+    input:
+        ours="data/{dataset}/poses/ours.parquet",
+        pairs="data/{dataset}/pairs.parquet",
+        features="data/{dataset}/features.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+    output:
+        poses="data/{dataset}/poses/ours_refined.parquet",
+        summary="data/{dataset}/poses/ours_refined.json",
+    params:
+        refine=config["poses"]["refine"],
+    # One thread, as for the COLMAP mappers below (byte-identical reruns; Ceres is seeded by nothing).
+    threads: 1
+    log:
+        "data/{dataset}/logs/poses/ours_refined.log",
+    benchmark:
+        "data/{dataset}/benchmarks/poses/ours_refined.tsv"
+    script:
+        "../scripts/poses_refine.py"
+
+
 rule poses_colmap_database:
     input:
         pairs="data/{dataset}/pairs.parquet",

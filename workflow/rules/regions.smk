@@ -38,6 +38,8 @@ rule landmarks:
     output:
         landmarks="data/{dataset}/landmarks/{setting}.parquet",
         metrics="data/{dataset}/metrics/landmarks/{setting}.json",
+    params:
+        downstream=config["poses"]["downstream"],  # whose fitted poses the model views carry
     log:
         "data/{dataset}/logs/landmarks/{setting}.log",
     benchmark:

@@ -233,7 +233,7 @@ properties:
   poses:
     type: object
     additionalProperties: false
-    required: [seed, pairs, rotation, translation, colmap]
+    required: [seed, pairs, rotation, translation, refine, downstream, colmap]
     properties:
       seed: {type: integer, minimum: 0}
       pairs:
@@ -265,12 +265,26 @@ properties:
       translation:
         type: object
         additionalProperties: false
-        required: [max_residual_deg, robust_rounds, parallel_deg]
+        required: [max_residual_deg, robust_rounds, parallel_deg, distance_sigma_m]
         properties:
           max_residual_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
           robust_rounds: {type: integer, minimum: 1, maximum: 10}
           parallel_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
       colmap:
+          distance_sigma_m: {$ref: "#/$defs/nonnegative"}
+      refine:
+        type: object
+        additionalProperties: false
+        required: [enabled, rounds, max_reprojection_px, loss_scale_px, min_angle_deg, max_iterations, position_sigma_m]
+        properties:
+          enabled: {type: boolean}
+          rounds: {type: integer, minimum: 1}
+          max_reprojection_px: {$ref: "#/$defs/positive"}
+          loss_scale_px: {$ref: "#/$defs/positive"}
+          min_angle_deg: {$ref: "#/$defs/nonnegative"}
+          max_iterations: {type: integer, minimum: 1}
+          position_sigma_m: {$ref: "#/$defs/positive"}
+      downstream: {enum: [ours, ours_refined]}
         type: object
         additionalProperties: false
         required: [min_num_inliers, max_error_px]

@@ -29,7 +29,17 @@ def main(snakemake):
                     translation=dict(par.translation), rng=np.random.default_rng(par.seed))
     summary = {"fit_seconds": time.perf_counter() - start, **fit.diagnostics}
     log.info("%s", summary)
-    write_parquet(poses_table("ours", names, fit.q_cam_from_world, fit.centres, fit.registered),
+    pose_ids = np.asarray(poses.column("pose"))
+    for reason in summary["unregistered_images"]:
+        at = fit.reason == reason
+        ids = np.unique(pose_ids[at]).tolist()
+        log.warning("%d images of %d poses unregistered: %s; poses %s%s", at.sum(), len(ids),
+                    reason, ", ".join(map(str, ids[:30])), " ..." if len(ids) > 30 else "")
+    if summary["poses_fixed_by_distance_prior"]:
+        log.info("%d poses placed with the nominal distances (directions alone leave them "
+                 "free)", summary["poses_fixed_by_distance_prior"])
+    write_parquet(poses_table("ours", names, fit.q_cam_from_world, fit.centres, fit.registered,
+                              fit.reason),
                   out.poses, stage="poses",
                   params={"rotation": par.rotation, "translation": par.translation,
                           "seed": par.seed},

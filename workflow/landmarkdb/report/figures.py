@@ -18,7 +18,8 @@ from matplotlib.ticker import NullFormatter, ScalarFormatter
 from ..quaternion import to_matrix
 
 METHOD_COLOURS = {"ours": "C0", "colmap_incremental": "C1", "colmap_global": "C2", "truth": "C3"}
-METHOD_LABELS = {"ours": "ours", "colmap_incremental": "COLMAP incremental",
+METHOD_LABELS = {"ours": "ours", "ours_refined": "ours + bundle adjustment",
+                 "colmap_incremental": "COLMAP incremental",
                  "colmap_global": "COLMAP global", "truth": "ground truth"}
 
 

@@ -149,7 +149,7 @@ def classes_section(data: ReportData) -> tuple[h.Section, Figures]:
     return h.Section("classes", "Feature classes", "".join(parts)), figs
 
 
-_METHODS = ("ours", "colmap_incremental", "colmap_global")
+_METHODS = ("ours", "ours_refined", "colmap_incremental", "colmap_global")
 
 
 def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -174,6 +174,25 @@ def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarra
 
 def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
     p = data.metrics.get("poses", {})
+def _unregistered_and_tilt(ours: dict | None) -> list[str]:
+    """Sentences on the images our fit left out (and why) and on the frame's levelling."""
+    if not isinstance(ours, dict):
+        return []
+    out = [f"Our fit left {h.fmt(n)} images unregistered: {reason}."
+           for reason, n in (ours.get("unregistered_images") or {}).items()]
+    if ours.get("poses_fixed_by_distance_prior"):
+        out.append(f"{h.fmt(ours['poses_fixed_by_distance_prior'])} poses are placed with the "
+                   "nominal distances (directions alone leave them free).")
+    if ours.get("camera_tilt_deg_median") is not None:
+        slope = ours.get("path_plane_tilt_deg")
+        out.append(f"Levelled with the cameras' own up direction: residual camera tilt "
+                   f"{h.fmt(ours['camera_tilt_deg_median'])}° median, "
+                   f"{h.fmt(ours.get('camera_tilt_deg_max'))}° max"
+                   + (f"; the camera centres' plane slopes by {h.fmt(slope)}°." if slope is not None
+                      else "."))
+    return out
+
+
     images = p.get("images", data.poses.num_rows)
     rows = []
     for m in _METHODS:
@@ -212,6 +231,7 @@ def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
                      "incremental mapper.")
     if extra:
         parts.append(h.paragraph(" ".join(extra)))
+    extra += _unregistered_and_tilt(p.get("ours"))
     methods = {m: a for m in (*_METHODS, "truth") if (a := _method_arrays(data, m)) is not None}
     nominal = np.c_[data.poses.column("x").to_numpy(), data.poses.column("y").to_numpy()]
     u = unique_poses(data.poses)

@@ -112,6 +112,9 @@ classes:
     max_ray_residual_deg: 3.0 # largest angle between a member's viewing ray and the triangulated point
                               # (deg; ~3x the nominal heading error; 0 switches the check off)
     max_size_ratio: 1.5       # largest ratio of two members' metric keypoint sizes (size x depth / fx)
+    max_excluded_fraction: 0.25  # the check switches itself off, with a warning in the log and the
+                              # report, where it would exclude more than this fraction of the retained
+                              # keypoints: the cameras are then not level at one height (room: 0.05)
   truth:                      # scoring against the rendered ground truth (presets only)
     tolerance_m: 0.02         # two keypoints are one scene feature if their 3-D points are this close (m)
     tolerance_rel: 0.15       # ... or closer than this fraction of their mean metric keypoint size

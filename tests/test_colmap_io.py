@@ -166,3 +166,21 @@ def test_cli_reports_bad_input_in_one_line(tiny_run, tmp_path, capsys):
     assert main(args) == 1
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "no method 'nope'" in err and err.count("\n") == 1
+
+
+def test_import_without_a_spacing_writes_a_position_graph_dataset(tmp_path):
+    model, images, truth = synthetic_model(tmp_path)
+    poses = import_model(model, images, tmp_path / "mine", scale=1 / 3.0)  # no hand-picked spacing
+    assert poses.column("grid_i").null_count == poses.num_rows
+    back = read_poses(tmp_path / "mine" / "poses.csv")
+    assert back.equals(poses) and len(set(back.column("pose").to_pylist())) == len(GRID)
+    xy = np.unique(np.c_[back.column("x"), back.column("y")].round(6), axis=0)
+    d = np.linalg.norm(xy[:, None] - xy[None], axis=2)
+    assert np.allclose(np.sort(d[d > 0])[:7], SPACING)  # the 3 x 2 grid's 7 sides, metric
+
+
+def test_import_refuses_what_the_pipeline_would_refuse_and_leaves_nothing(tmp_path):
+    model, images, _ = synthetic_model(tmp_path, cells=[(0, 0), (1, 0), (3, 0)])
+    with pytest.raises(InputError, match="no neighbour in the 4-connected pose graph"):
+        import_model(model, images, tmp_path / "mine", spacing=SPACING, scale=1 / 3.0)
+    assert not (tmp_path / "mine" / "poses.csv").exists() and not (tmp_path / "mine" / "images").exists()

@@ -21,7 +21,10 @@ way with ambiguity) gave the same purity but kept a third fewer classes seen fro
 Heights are relative to the common camera height, so the height itself is not needed. The
 tolerances must cover the nominal poses' error: with about 1 deg of heading error a 3 deg
 residual is a 3-sigma bound. Datasets whose cameras are not level should switch the check off
-(``max_ray_residual_deg: 0``).
+(``max_ray_residual_deg: 0``); where it would exclude more than ``max_excluded_fraction`` of the
+retained keypoints, the nominal poses evidently do not describe level cameras at one height (a
+hand-held or tilted camera, a sloped path), and :func:`level_check_verdict` switches it off with a
+message instead of silently excluding them.
 """
 
 from __future__ import annotations
@@ -101,3 +104,19 @@ def consistent_classes(classes: Classes, camera: Camera, u: np.ndarray, v: np.nd
                                            max_size_ratio)]
         class_id[gone], reason[gone] = -1, INCONSISTENT
     return Classes(classes.component, reason, class_id)
+
+
+def level_check_verdict(retained_before: int, retained_after: int, max_excluded_fraction: float
+                        ) -> str | None:
+    """None when the geometry check's result stands, else the warning that switches it off: it
+    removed more than ``max_excluded_fraction`` of the ``retained_before`` keypoints, which
+    happens when the cameras are not level at one height, not because of look-alike features
+    (on room it removes 5 %)."""
+    removed = retained_before - retained_after
+    if not retained_before or removed <= max_excluded_fraction * retained_before:
+        return None
+    return (f"classes.geometry switched off: it would exclude {removed} of {retained_before} "
+            f"retained keypoints ({removed / retained_before:.0%} > classes.geometry."
+            f"max_excluded_fraction {max_excluded_fraction:g}); it assumes level cameras at one "
+            "height, which the nominal poses evidently do not describe (tilted or hand-held camera, "
+            "sloped path). Set classes.geometry.max_ray_residual_deg: 0 to silence this")

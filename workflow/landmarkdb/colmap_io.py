@@ -42,10 +42,11 @@ from scipy.spatial.transform import Rotation
 
 from .artifacts import read_parquet, write_text
 from .camera import Camera
-from .dataset import POSES_SCHEMA, camera_to_yaml, poses_to_csv, read_camera
+from .dataset import (POSES_SCHEMA, camera_to_yaml, check_images, check_pose_graph, poses_to_csv,
+                      read_camera, read_poses)
 from .errors import InputError
 from .features import descriptors
-from .pose_graph import snap_to_grid
+from .pose_graph import PositionGraph, snap_to_grid
 from .poses_tables import CENTRE, QUAT_CFW
 
 _PIXEL_SHIFT = 0.5
@@ -133,7 +134,7 @@ def grid_angle(xy: np.ndarray) -> float:
     return float(np.degrees(np.angle(z) / 4)) if abs(z) > 1e-9 else 0.0
 
 
-def poses_from_model(names: list[str], xy: np.ndarray, yaw_deg: np.ndarray, spacing: float,
+def poses_from_model(names: list[str], xy: np.ndarray, yaw_deg: np.ndarray, spacing: float | None,
                      merge_radius: float, source: str, align: bool = True) -> pa.Table:
     """A poses table (dataset format, grid indices snapped) from per-image floor poses.
 
@@ -146,6 +147,8 @@ def poses_from_model(names: list[str], xy: np.ndarray, yaw_deg: np.ndarray, spac
     n_poses = int(label.max()) + 1 if len(label) else 0
     pos = np.stack([np.bincount(label, weights=xy[:, k], minlength=n_poses) for k in range(2)], axis=1)
     pos /= np.bincount(label, minlength=n_poses)[:, None]
+    if spacing is None:
+        return _gridless_poses(names, label, pos, yaw_deg)
     if align:
         turn = -grid_angle(pos)
         pos = pos @ Rotation.from_euler("z", turn, degrees=True).as_matrix()[:2, :2].T
@@ -172,6 +175,42 @@ def poses_from_model(names: list[str], xy: np.ndarray, yaw_deg: np.ndarray, spac
     }, schema=POSES_SCHEMA)
 
 
+def _gridless_poses(names: list[str], label: np.ndarray, pos: np.ndarray, yaw_deg: np.ndarray
+                    ) -> pa.Table:
+    """A poses table without grid indices (the pipeline joins the poses by position): pose ids in
+    order of their first image name, rows over pose then image name."""
+    order = sorted(range(len(names)), key=lambda i: names[i])
+    first = {}
+    for i in order:
+        first.setdefault(int(label[i]), len(first))
+    pose_id = np.array([first[int(lab)] for lab in label])
+    rows = sorted(range(len(names)), key=lambda i: (pose_id[i], names[i]))
+    return pa.table({
+        "image": [names[i] for i in rows], "pose": pose_id[rows], "grid_i": [None] * len(rows),
+        "grid_j": [None] * len(rows), "x": pos[label[rows], 0], "y": pos[label[rows], 1],
+        "yaw_deg": yaw_deg[rows],
+    }, schema=POSES_SCHEMA)
+
+
+def default_merge_radius(xy: np.ndarray, spacing: float | None) -> float:
+    """Images closer than this are one pose: half the grid spacing, or without a grid 1 % of the
+    extent of the floor positions (a robot turning on the spot gives images at ~one centre)."""
+    if spacing is not None:
+        return spacing / 2
+    extent = float(np.ptp(xy, axis=0).max()) if len(xy) else 0.0
+    return max(0.01 * extent, 1e-9)
+
+
+def validate_import(dataset_dir: Path, spacing: float | None) -> None:
+    """The imported dataset passes the pipeline's own checks of poses.csv, camera.yaml, the pose
+    graph (default config: the 4-connected grid of the snapped indices, or the position graph) and
+    the images/ listing; the image files are the model's own and are not decoded here."""
+    poses = read_poses(dataset_dir / "poses.csv")
+    read_camera(dataset_dir / "camera.yaml")
+    check_pose_graph(poses, 4, dataset_dir / "poses.csv", None if spacing is not None else PositionGraph())
+    check_images(poses, dataset_dir / "images", dataset_dir / "poses.csv")
+
+
 def _read_model(model_dir: str | os.PathLike) -> pycolmap.Reconstruction:
     path = Path(model_dir)
     if not path.is_dir():
@@ -184,16 +223,20 @@ def _read_model(model_dir: str | os.PathLike) -> pycolmap.Reconstruction:
 
 
 def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
-                 dataset_dir: str | os.PathLike, *, spacing: float, merge_radius: float | None = None,
+                 dataset_dir: str | os.PathLike, *, spacing: float | None = None,
+                 merge_radius: float | None = None,
                  up: str = "cameras", align: bool = True, scale: float = 1.0,
                  symlink: bool = False) -> pa.Table:
     """Write dataset_dir/{images/, poses.csv, camera.yaml} from a COLMAP model; returns the poses.
 
     Only registered images are taken. ``scale`` converts model units to metres; ``spacing`` and
-    ``merge_radius`` (default spacing / 2) are in metres; ``align``: see :func:`poses_from_model`.
+    ``merge_radius`` (:func:`default_merge_radius`) are in metres; without ``spacing`` no grid
+    indices are written (the pipeline joins the poses by position); ``align``: see
+    :func:`poses_from_model`. The written dataset must pass :func:`validate_import`, else it is
+    removed again.
     Image names with folders ("cam0/1.png") become flat names ("cam0_1.png").
     """
-    if not spacing > 0 or not scale > 0:
+    if (spacing is not None and not spacing > 0) or not scale > 0:
         raise ValueError("spacing and scale must be positive")
     src = str(model_dir)
     rec = _read_model(model_dir)
@@ -217,7 +260,7 @@ def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
     camera_up = np.array([-im.cam_from_world().rotation.matrix()[1] for im in images])
     basis = floor_basis(centres, camera_up, up, src)
     xy, yaw = floor_poses(centres, viewing, basis)
-    radius = spacing / 2 if merge_radius is None else merge_radius
+    radius = default_merge_radius(xy, spacing) if merge_radius is None else merge_radius
     poses = poses_from_model(names, xy, yaw, spacing, radius, src, align)
     out = Path(dataset_dir)
     if (out / "images").exists() or (out / "poses.csv").exists():
@@ -231,6 +274,13 @@ def import_model(model_dir: str | os.PathLike, images_dir: str | os.PathLike,
             shutil.copy2(s, dest)
     write_text(out / "camera.yaml", camera_to_yaml(camera))
     write_text(out / "poses.csv", poses_to_csv(poses))
+    try:
+        validate_import(out, spacing)
+    except InputError:
+        shutil.rmtree(out / "images")
+        for name in ("camera.yaml", "poses.csv"):
+            (out / name).unlink()
+        raise
     return poses
 
 
@@ -327,10 +377,12 @@ def main(argv: list[str] | None = None) -> int:
     imp.add_argument("model_dir", help="COLMAP sparse model folder (e.g. sparse/0), binary or text")
     imp.add_argument("images_dir", help="the folder the model's image names are relative to")
     imp.add_argument("dataset_dir", help="new dataset folder, e.g. data/mylab")
-    imp.add_argument("--spacing", type=_positive, default=0.25, help="pose grid spacing (m; default 0.25)")
+    imp.add_argument("--spacing", type=_positive, default=None,
+                     help="snap the poses to a grid of this spacing (m); default: no grid indices, "
+                          "the pipeline joins the poses by position")
     imp.add_argument("--merge-radius", type=_positive, default=None,
                      help="images within this distance of each other are one pose (m; default "
-                          "spacing/2)")
+                          "spacing/2, or without a grid 1%% of the extent of the positions)")
     imp.add_argument("--up", choices=UP_CHOICES, default="cameras",
                      help="up direction: the cameras' mean up vector (default), the plane through the "
                           "camera centres, or a model axis")

@@ -217,10 +217,11 @@ properties:
       geometry:
         type: object
         additionalProperties: false
-        required: [max_ray_residual_deg, max_size_ratio]
+        required: [max_ray_residual_deg, max_size_ratio, max_excluded_fraction]
         properties:
           max_ray_residual_deg: {type: number, minimum: 0, maximum: 180}
           max_size_ratio: {type: number, minimum: 1}
+          max_excluded_fraction: {type: number, minimum: 0, maximum: 1}
       truth:
         type: object
         additionalProperties: false

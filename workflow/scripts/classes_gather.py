@@ -6,7 +6,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_geometry import consistent_classes
+from landmarkdb.classes_geometry import consistent_classes, level_check_verdict
 from landmarkdb.classes_tables import (classes_table, feature_image_rows, image_poses,
                                        matches_from_table, pose_graph, visibility_table)
 from landmarkdb.dataset import read_camera, read_poses
@@ -26,15 +26,24 @@ def main(snakemake):
     feature_pose = image_poses(poses, pose_ids)[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
     classes = equivalence_classes(feature_pose, matches)
-    geo = par.geometry
+    geo, verdict = par.geometry, None
     if geo["max_ray_residual_deg"] > 0:
         def floats(table, name):
             return np.asarray(table.column(name), dtype=np.float64)
-        classes = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
+        checked = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
                                      floats(features, "size"), floats(poses, "x")[rows],
                                      floats(poses, "y")[rows], floats(poses, "yaw_deg")[rows],
                                      geo["max_ray_residual_deg"], geo["max_size_ratio"])
+        verdict = level_check_verdict(int(np.count_nonzero(classes.class_id >= 0)),
+                                      int(np.count_nonzero(checked.class_id >= 0)),
+                                      geo["max_excluded_fraction"])
+        if verdict:
+            log.warning("%s", verdict)
+        else:
+            classes = checked
     counts = summary(classes, feature_pose, len(pose_ids))
+    if verdict:
+        counts["geometry_check_off"] = verdict
     counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),
                   one_way_matches=len(matches.one_way))
     for key, value in counts.items():

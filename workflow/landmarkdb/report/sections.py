@@ -146,6 +146,8 @@ def classes_section(data: ReportData) -> tuple[h.Section, Figures]:
         side.append(h.note("No ground truth for this dataset: class purity, precision and recall "
                            "need a rendered preset.", info=True))
     parts.append(h.row(*side))
+    if "geometry_check_off" in c:  # the level-camera check switched itself off (classes_geometry)
+        parts.insert(1, h.note(c["geometry_check_off"]))
     return h.Section("classes", "Feature classes", "".join(parts)), figs
 
 

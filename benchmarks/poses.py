@@ -6,7 +6,7 @@ process and without anything else of ours in parallel:
 
 1. ours: correspondences (class correspondences and descriptor matching of nominally
    overlapping images), pairwise motion (robust E + homography hypotheses) and the rotation +
-   translation fit;
+   translation fit; then, with ``poses.refine.enabled``, its bundle adjustment (ours_refined);
 2. COLMAP: two-view verification of the same raw matches while writing its database, then
    incremental mapping, then global mapping (each from its own copy of the database).
 
@@ -40,6 +40,7 @@ from landmarkdb.image_matching import match_radius_m, pair_correspondences
 from landmarkdb.motion import estimate_pairs
 from landmarkdb.pose_fit import fit_poses
 from landmarkdb.pose_metrics import compare
+from landmarkdb.pose_refine import RefineParams, refine_poses
 from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,6 +94,18 @@ def main() -> None:
                     translation=cfg["translation"], rng=np.random.default_rng(cfg["seed"]))
     times["ours_fit"] = time.perf_counter() - start
     rows["ours"] = (fit.q_cam_from_world, fit.centres, fit.registered)
+    if cfg["refine"]["enabled"]:
+        inliers = [np.c_[corr.keypoint_a[s], corr.keypoint_b[s]][est.inlier[s]]
+                   for s in (slice(corr.ptr[k], corr.ptr[k + 1]) for k in range(len(corr)))]
+        ok = est.weight > 0
+        start = time.perf_counter()
+        refined = refine_poses(
+            fit.q_cam_from_world, fit.centres, fit.registered, pose_index, np.c_[up["x"], up["y"]],
+            camera.K, camera.width, camera.height, xy, corr.a[ok], corr.b[ok],
+            [m for m, keep in zip(inliers, ok) if keep],
+            RefineParams(**{k: v for k, v in cfg["refine"].items() if k != "enabled"}))
+        times["ours_refine"] = time.perf_counter() - start
+        rows["ours_refined"] = (refined.q_cam_from_world, refined.centres, fit.registered)
 
     targets = np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y")),
                     np.zeros(len(names))]
@@ -115,6 +128,7 @@ def main() -> None:
             rows[f"colmap_{mapper}"] = metric_poses(rec, names, targets)
 
     total = {"ours": times["ours_pairs"] + times["ours_fit"],
+             "ours_refined": times["ours_pairs"] + times["ours_fit"] + times.get("ours_refine", 0),
              "colmap_incremental": times["colmap_verify"] + times["colmap_incremental_map"],
              "colmap_global": times["colmap_verify"] + times["colmap_global_map"]}
     print(f"{args.dataset}: {len(names)} images, {len(corr)} candidate pairs "

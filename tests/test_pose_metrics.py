@@ -54,3 +54,16 @@ def test_without_truth_methods_are_compared_with_each_other():
     assert m["speedup_vs_colmap_incremental"] == 4.0
     with_truth = poses_metrics(methods | {"truth": (q, c, reg)}, timings)
     assert all(with_truth[k]["reference"] == "truth" for k in methods)
+
+
+def test_a_straight_drive_is_compared_by_its_rotations_and_a_lean_is_seen():
+    # centres on a line leave a similarity of the centres free to turn about the line: a
+    # reconstruction leaning by 3° about the driving direction must still score zero error
+    q, _, reg = poses(12, 2)
+    c = np.c_[np.arange(12.0), np.zeros(12), np.zeros(12)]
+    lean = Rotation.from_rotvec([np.radians(3.0), 0, 0]).as_matrix()  # about the line (x)
+    moved = transform_poses(q, c, 1.0, lean, np.zeros(3))
+    m = compare(*moved, reg, q, c, reg)
+    assert m["rot_err_deg_max"] < 1e-6 and m["pos_err_m_median"] < 1e-9
+    # ... while the up direction, compared without alignment, shows the lean
+    assert np.isclose(m["tilt_err_deg_median"], 3.0, atol=0.01)

@@ -12,7 +12,7 @@ from landmarkdb.artifacts import read_provenance
 from landmarkdb.dataset import read_poses
 from landmarkdb.poses_tables import CENTRE, QUAT_CFW
 
-METHODS = ["ours", "colmap_incremental", "colmap_global", "truth"]
+METHODS = ["ours", "ours_refined", "colmap_incremental", "colmap_global", "truth"]
 
 
 def test_pairs_and_poses_tables(tiny_run):
@@ -32,6 +32,8 @@ def test_pairs_and_poses_tables(tiny_run):
     values = poses[QUAT_CFW + CENTRE].to_numpy()
     reg = poses.registered.to_numpy()
     assert np.isfinite(values[reg]).all() and np.isnan(values[~reg]).all()
+    # an unregistered image has a null pose and a reason, a registered one no reason
+    assert (poses.unregistered_reason.isna().to_numpy() == reg).all()
     q = poses.loc[reg, QUAT_CFW].to_numpy()
     assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
     truth = pq.read_table(data / "gt" / "cameras.parquet").to_pandas()
@@ -51,7 +53,7 @@ def test_metrics_and_colmap_files(tiny_run):
     data = tiny_run / "data" / "room-tiny"
     metrics = json.loads((data / "metrics" / "poses.json").read_text())["poses"]
     poses = pq.read_table(data / "poses.parquet").to_pandas()
-    for method in METHODS[:3]:
+    for method in METHODS[:4]:
         m = metrics[method]
         assert m["reference"] == "truth" and m["seconds"] > 0
         assert m["registered"] == poses[poses.method == method].registered.sum()
@@ -59,6 +61,10 @@ def test_metrics_and_colmap_files(tiny_run):
             assert m[key] is None or m[key] >= 0
     ours = metrics["ours"]
     assert ours["seconds"] == ours["pair_seconds"] + ours["fit_seconds"]
+    refined = metrics["ours_refined"]
+    assert refined["seconds"] == ours["seconds"] + refined["refine_seconds"]
+    assert refined["images_refined"] + refined["images_not_refined"] == ours["registered"]
+    assert ours["camera_tilt_deg_median"] >= 0 and "unregistered_images" in ours
     db = pycolmap.Database.open(data / "colmap" / "database.db")
     try:
         assert db.num_images() == metrics["images"]

@@ -114,7 +114,7 @@ def test_setting_where_no_region_can_be_formed_is_reported(run):
     assert read_parquet(run / "data" / "blank" / "regions" / f"B.2_k{BIG_K}_e0.parquet").num_rows == 0
     assert read_parquet(run / "data" / "blank" / "landmarks" / f"B.2_k{BIG_K}_e0.parquet").num_rows == 0
     html = (run / "reports" / "blank" / "index.html").read_text()
-    assert f"No region: no pose sees {BIG_K} filtered features." in html
+    assert f"No region: no pose sees {BIG_K} filtered features: lower regions.k or regions.eps." in html
     assert (run / "reports" / "blank" / "figures" / f"decomposition_B.2_k{BIG_K}_e0.png").stat().st_size
 
 

@@ -146,7 +146,7 @@ def test_setting_whose_candidates_all_fall_under_the_hole_rule_is_explained():
     coverable = _table_row(regions.body, "B.2_k2_e0")[8]
     assert int(coverable.replace(",", "")) > 0
     assert (f"No region: {coverable} poses are k-coverable, but no candidate region covers more than "
-            "delta = 10,000 new poses (the hole rule)") in regions.body
+            "delta = 10,000 new poses (the hole rule): lower regions.delta") in regions.body
     assert "each setting below says why" in regions.body
     assert _embedded(regions.body) == [figs["decomposition_B.2_k2_e0"]]
 

@@ -60,7 +60,9 @@ def main(snakemake):
              len(kept), kept.sum(), metrics["filtering"]["dropped"], metrics["filtering"]["region_poses_mean"],
              metrics["filtering"]["region_poses_median"])
     if len(kept) and not kept.any():
-        log.warning(nothing_left_message(res["reason"], res["area_before"], params, len(poses["pose"])))
+        message = nothing_left_message(res["reason"], res["area_before"], params, len(poses["pose"]))
+        metrics["filtering"]["nothing_left"] = message  # shown on the report page
+        log.warning("%s", message)
     write_text(out.metrics, json.dumps(metrics, indent=1, sort_keys=True) + "\n")
 
 

@@ -41,7 +41,8 @@ def dataset_section(data: ReportData) -> tuple[h.Section, Figures]:
         ["images", images],
         ["poses", len(u["pose"])],
         ["images per pose", _ratio(images, len(u["pose"]))],
-        ["pose grid (cells along i × j)", f"{ni} × {nj}"],
+        ["pose grid (cells along i × j)", f"{ni} × {nj}"] if data.graph is None else
+        ["pose graph (no grid indices)", f"{data.graph['kind']}, {int(data.adjacency().nnz // 2)} edges"],
         ["grid spacing (m, median nearest-pose distance)", spacing],
         ["x range (m)", _fmt_range(u["x"])],
         ["y range (m)", _fmt_range(u["y"])],
@@ -348,6 +349,8 @@ def _filtered_away(data: ReportData) -> str | None:
     if f.get("classes_after") != 0:
         return None
     dropped = ", ".join(f"{n} {r.replace('_', ' ')}" for r, n in sorted(f.get("dropped", {}).items()))
+    if f.get("nothing_left"):  # the filter's own message, naming the setting to change
+        return f"{f['nothing_left']}, so no pose sees any feature"
     return (f"filtering kept none of the {h.fmt(f.get('classes_before'))} classes"
             + (f" (dropped: {dropped})" if dropped else "") + ", so no pose sees any feature")
 
@@ -356,10 +359,10 @@ def _no_region_reason(k: int, eps: int, delta: int | None, coverable: int) -> st
     """Why a setting has no region although some classes survived filtering."""
     if coverable == 0:
         ball = f" from every pose of its {eps}-neighbourhood" if eps else ""
-        return f"no pose sees {k} filtered features{ball}"
+        return f"no pose sees {k} filtered features{ball}: lower regions.k or regions.eps"
     poses = "1 pose is" if coverable == 1 else f"{coverable} poses are"
     return (f"{poses} k-coverable, but no candidate region covers more than delta = "
-            f"{h.fmt(delta)} new poses (the hole rule)")
+            f"{h.fmt(delta)} new poses (the hole rule): lower regions.delta")
 
 
 def regions_section(data: ReportData) -> tuple[h.Section, Figures]:

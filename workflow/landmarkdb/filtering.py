@@ -170,31 +170,61 @@ def graph_defaults(adjacency: sp.csr_array, params: FilterParams) -> tuple[int, 
     return block_poses, np.ceil(params.trim_min_neighbours / 8 * degree - 1e-9).astype(np.int64)
 
 
+def _label_areas(areas: np.ndarray, adjacency: sp.csr_array) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Connected components of every class's area at once: one graph whose vertices are the
+    (class, pose) cells of the areas, joined where their poses are adjacent (never across
+    classes). Returns (class, pose, label) per cell, cells in (class, pose) order, and the count;
+    labels are numbered in order of their first cell, so within a class by their lowest pose."""
+    cls, pose = np.nonzero(areas)
+    n = len(cls)
+    if n == 0:
+        return cls, pose, np.zeros(0, np.int64), 0
+    cell = np.full(areas.shape, -1, np.int64)
+    cell[cls, pose] = np.arange(n)
+    a = sp.csr_array(adjacency)
+    degree = np.diff(a.indptr)[pose]
+    rows = np.repeat(np.arange(n), degree)
+    starts = a.indptr[pose]
+    offsets = np.arange(len(rows)) - np.repeat(np.cumsum(degree) - degree, degree)
+    cols = cell[cls[rows], a.indices[np.repeat(starts, degree) + offsets]]
+    keep = cols >= 0
+    graph = sp.csr_array((np.ones(keep.sum(), bool), (rows[keep], cols[keep])), shape=(n, n))
+    count, labels = connected_components(graph, directed=False)
+    return cls, pose, labels, count
+
+
 def _largest_components(areas: np.ndarray, adjacency: sp.csr_array) -> tuple[np.ndarray, np.ndarray]:
-    """(each class's largest connected component, its number of components), on the graph."""
+    """(each class's largest connected component (ties: the one holding the lowest pose index),
+    its number of components), on the graph."""
     out = np.zeros_like(areas)
     count = np.zeros(len(areas), np.int64)
-    for c, row in enumerate(areas):
-        idx = np.flatnonzero(row)
-        if not len(idx):
-            continue
-        n, labels = connected_components(adjacency[idx][:, idx], directed=False)
-        sizes = np.bincount(labels, minlength=n)
-        out[c, idx[labels == np.argmax(sizes)]] = True  # labels follow the lowest index: ties too
-        count[c] = n
+    cls, pose, labels, n = _label_areas(areas, adjacency)
+    if n == 0:
+        return out, count
+    label_class = np.zeros(n, np.int64)
+    label_class[labels] = cls
+    np.add.at(count, label_class, 1)
+    size = np.bincount(labels, minlength=n)
+    order = np.lexsort((np.arange(n), -size, label_class))  # per class: largest, then first label
+    first = order[np.r_[True, label_class[order][1:] != label_class[order][:-1]]]
+    best = np.zeros(n, bool)
+    best[first] = True
+    keep = best[labels]
+    out[cls[keep], pose[keep]] = True
     return out, count
 
 
 def graph_holes(areas: np.ndarray, adjacency: sp.csr_array, boundary: np.ndarray) -> np.ndarray:
     """Per class: connected sets of poses outside its area that hold no ``boundary`` pose."""
     holes = np.zeros(len(areas), np.int64)
-    for c, row in enumerate(areas):
-        idx = np.flatnonzero(~row)
-        if not len(idx) or not row.any():
-            continue
-        n, labels = connected_components(adjacency[idx][:, idx], directed=False)
-        touches = np.bincount(labels, weights=boundary[idx], minlength=n) > 0
-        holes[c] = np.count_nonzero(~touches)
+    outside = ~areas & areas.any(axis=1)[:, None]
+    cls, pose, labels, n = _label_areas(outside, adjacency)
+    if n == 0:
+        return holes
+    touches = np.bincount(labels, weights=boundary[pose], minlength=n) > 0
+    label_class = np.zeros(n, np.int64)
+    label_class[labels] = cls
+    np.add.at(holes, label_class[~touches], 1)
     return holes
 
 

@@ -154,14 +154,14 @@ poses:
     parallel_deg: 5.0         # incremental construction (SPEC 3.5): directions closer than this count as parallel; without the distance prior only poses it reaches are solved (deg)
     distance_sigma_m: 0.05    # prior on each pair's distance: its poses' nominal distance, with this std. dev. (m); fixes chains of parallel directions (a forward drive); 0 = directions only (the thesis's fit)
   refine:                     # bundle adjustment of our fit (pycolmap) on the pairs' inlier correspondences: method ours_refined
-    enabled: true             # run it (and report ours_refined beside ours)
-    rounds: 2                 # adjust-and-filter rounds
-    max_reprojection_px: 2.0  # between rounds drop observations reprojecting worse than this (px)
+    enabled: true             # run it (and report ours_refined beside ours); room: 0.166 -> 0.091 deg, 0.44 -> 0.17 cm, +20 s CPU
+    rounds: 1                 # adjust-and-filter rounds (2 x 50 iterations: castle-P19 0.27 -> 0.23 deg, 7.7 -> 6.4 cm)
+    max_reprojection_px: 2.0  # after each round drop observations reprojecting worse than this (px)
     loss_scale_px: 1.0        # scale of the robust Cauchy loss (px)
     min_angle_deg: 1.5        # smallest triangulation angle of a point (deg)
-    max_iterations: 50        # Ceres iterations per adjustment
-    position_sigma_m: 0.01    # prior tying each camera centre to our fitted one (m): fixes the gauge of parts sharing no point
-  downstream: ours            # poses the later stages use (landmark databases): ours or ours_refined (needs refine.enabled)
+    max_iterations: 10        # Ceres iterations per adjustment (room: 2 rounds x 50 gave 0.092 deg, 0.17 cm too, at 5x the time)
+    position_sigma: 0.04      # prior tying each camera centre to our fitted one, in median neighbour spacings (room: 1 cm); fixes the gauge of parts sharing no point
+  downstream: ours_refined    # poses the later stages use (landmark databases): ours or ours_refined (needs refine.enabled)
   colmap:
     min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
     max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)

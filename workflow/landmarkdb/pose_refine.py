@@ -13,7 +13,7 @@ to COLMAP's machinery and lets it do what a bundle adjustment does best:
 3. ``rounds`` times: complete and merge tracks, ``pycolmap.bundle_adjustment`` of poses and
    points (robust Cauchy loss), then COLMAP's filter of points reprojecting worse than
    ``max_reprojection_px`` or seen under too small an angle;
-4. the gauge: every centre has a prior at our fitted one (``position_sigma_m``), and the result
+4. the gauge: every centre has a prior at our fitted one (``position_sigma``), and the result
    is levelled with the cameras' up and fitted onto the nominal x, y exactly as our fit is
    (``pose_fit.level_and_place``), so it can replace ours in every later stage.
 
@@ -30,20 +30,23 @@ import pycolmap
 
 from . import quaternion as quat
 from .pose_fit import level_and_place
+from .pose_graph import median_spacing
 
 
 @dataclass(frozen=True)
 class RefineParams:
-    """rounds: adjust-filter rounds; max_reprojection_px: observations reprojecting worse are
-    dropped between rounds; loss_scale_px: scale of the Cauchy loss; min_angle_deg: smallest
-    triangulation angle of a new point; max_iterations: Ceres iterations per adjustment."""
+    """rounds: adjust-filter rounds; position_sigma: std. dev. of the prior tying each centre to
+    our fitted one, in median neighbour spacings of the nominal poses; max_reprojection_px:
+    observations reprojecting worse are dropped after each round; loss_scale_px: scale of the
+    Cauchy loss; min_angle_deg: smallest triangulation angle of a point; max_iterations: Ceres
+    iterations per adjustment."""
 
-    rounds: int = 2
-    position_sigma_m: float = 0.01
+    rounds: int = 1
+    position_sigma: float = 0.04
     max_reprojection_px: float = 2.0
     loss_scale_px: float = 1.0
     min_angle_deg: float = 1.5
-    max_iterations: int = 50
+    max_iterations: int = 10
 
 
 @dataclass(frozen=True)
@@ -68,8 +71,10 @@ def refine_poses(q_cam_from_world: np.ndarray, centres: np.ndarray, registered: 
     nominal_xy (n_poses, 2) as for ``pose_fit.fit_poses``; keypoints: per image (N_i, 2) pixel
     positions (OpenCV convention); pair_a, pair_b: image indices of each pair; inliers: per pair
     (m, 2) keypoint indices of its inlier matches. Each image's centre is tied to our fitted
-    one by a prior of ``position_sigma_m``: it fixes the gauge of every part that shares no
-    point with the rest (the headings of one pose on ``room`` see disjoint walls). The images
+    one by a prior of ``position_sigma`` spacings: it fixes the gauge of every part that shares
+    no point with the rest (the headings of one pose on ``room`` see disjoint walls), and scales
+    with the capture (castle-P19, 6 m apart: 1 cm held our 13 cm errors in place, 25 cm let
+    the adjustment halve them). The images
     of one pose share one position afterwards, as in our fit (the mean of their centres).
     """
     n = len(registered)
@@ -113,7 +118,9 @@ def refine_poses(q_cam_from_world: np.ndarray, centres: np.ndarray, registered: 
     ba.ceres.solver_options.num_threads = threads
     prior_opts = pycolmap.PosePriorBundleAdjustmentOptions()
     prior_opts.alignment_ransac.max_error = 0.0  # already in the priors' frame: no alignment
-    cov = np.eye(3) * params.position_sigma_m**2
+    spacing = median_spacing(nominal_xy)
+    sigma_m = params.position_sigma * (spacing if np.isfinite(spacing) else 1.0)
+    cov = np.eye(3) * sigma_m**2
     priors = [pycolmap.PosePrior(corr_data_id=rec.image(i + 1).data_id, position=centres[i],
                                  position_covariance=cov,
                                  coordinate_system=pycolmap.PosePriorCoordinateSystem.CARTESIAN)

@@ -271,12 +271,11 @@ properties:
           max_residual_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
           robust_rounds: {type: integer, minimum: 1, maximum: 10}
           parallel_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
-      colmap:
           distance_sigma_m: {$ref: "#/$defs/nonnegative"}
       refine:
         type: object
         additionalProperties: false
-        required: [enabled, rounds, max_reprojection_px, loss_scale_px, min_angle_deg, max_iterations, position_sigma_m]
+        required: [enabled, rounds, max_reprojection_px, loss_scale_px, min_angle_deg, max_iterations, position_sigma]
         properties:
           enabled: {type: boolean}
           rounds: {type: integer, minimum: 1}
@@ -284,8 +283,9 @@ properties:
           loss_scale_px: {$ref: "#/$defs/positive"}
           min_angle_deg: {$ref: "#/$defs/nonnegative"}
           max_iterations: {type: integer, minimum: 1}
-          position_sigma_m: {$ref: "#/$defs/positive"}
+          position_sigma: {$ref: "#/$defs/positive"}
       downstream: {enum: [ours, ours_refined]}
+      colmap:
         type: object
         additionalProperties: false
         required: [min_num_inliers, max_error_px]

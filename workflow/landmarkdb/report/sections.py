@@ -175,8 +175,6 @@ def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarra
     return centres, quats, registered
 
 
-def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
-    p = data.metrics.get("poses", {})
 def _unregistered_and_tilt(ours: dict | None) -> list[str]:
     """Sentences on the images our fit left out (and why) and on the frame's levelling."""
     if not isinstance(ours, dict):
@@ -196,6 +194,8 @@ def _unregistered_and_tilt(ours: dict | None) -> list[str]:
     return out
 
 
+def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
+    p = data.metrics.get("poses", {})
     images = p.get("images", data.poses.num_rows)
     rows = []
     for m in _METHODS:
@@ -232,9 +232,9 @@ def _unregistered_and_tilt(ours: dict | None) -> list[str]:
     if p.get("speedup_vs_colmap_incremental") is not None:
         extra.append(f"Ours is {h.fmt(p['speedup_vs_colmap_incremental'])}× as fast as COLMAP's "
                      "incremental mapper.")
+    extra += _unregistered_and_tilt(p.get("ours"))
     if extra:
         parts.append(h.paragraph(" ".join(extra)))
-    extra += _unregistered_and_tilt(p.get("ours"))
     methods = {m: a for m in (*_METHODS, "truth") if (a := _method_arrays(data, m)) is not None}
     nominal = np.c_[data.poses.column("x").to_numpy(), data.poses.column("y").to_numpy()]
     u = unique_poses(data.poses)

@@ -32,10 +32,10 @@ def main(snakemake):
         raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
     entry = summary(world, dec, algorithm, k, eps, p.delta)
     if entry["regions"] == 0:
-        log.warning("no region can be formed: no pose sees %d filtered features%s (of %d classes "
-                    "kept by the filter; none kept: see filter.log for the setting to change): lower "
-                    "regions.k or regions.eps", k, f" over its whole {eps}-neighbourhood" if eps else "",
-                    len(classes))
+        why = ("the filter kept no class: filter.log names the setting to change" if not len(classes)
+               else f"{len(classes)} classes kept by the filter: lower regions.k or regions.eps")
+        log.warning("no region can be formed: no pose sees %d filtered features%s (%s)", k,
+                    f" over its whole {eps}-neighbourhood" if eps else "", why)
     log.info("%s k=%d eps=%d delta=%d: %s", algorithm, k, eps, p.delta, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "seed": p.seed,
               "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,

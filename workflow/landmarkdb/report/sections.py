@@ -46,7 +46,9 @@ def dataset_section(data: ReportData) -> tuple[h.Section, Figures]:
         ["grid spacing (m, median nearest-pose distance)", spacing],
         ["x range (m)", _fmt_range(u["x"])],
         ["y range (m)", _fmt_range(u["y"])],
-        ["ground truth", "yes (rendered preset)" if data.has_truth() else "no (user dataset)"],
+        ["ground truth", ("yes (rendered preset)" if "purity" in data.metrics.get("classes", {})
+                          else "yes (poses only: gt/cameras.parquet)") if data.has_truth()
+         else "no (user dataset)"],
     ]
     figs: Figures = {}
     parts = []

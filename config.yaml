@@ -79,12 +79,21 @@ features:
     edge_threshold: 10.0      # principal-curvature ratio threshold (Lowe: 10)
     sigma: 1.6                # Gaussian blur of the first octave (px)
 
-# --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j --------
+# --- Pose graph G of a dataset (SPEC §0): grid neighbours of poses.csv's grid_i, grid_j, or a graph
+# built from the poses' positions for captures without grid indices (landmarkdb/pose_graph.py) ----
 pose_graph:
-  connectivity: 4             # adjacent grid cells: 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
-  snap_spacing: 0.25          # for a poses.csv without grid_i, grid_j: each pose's x, y is rounded to a grid
-                              # of this spacing with origin at the minimum x, y (m); two poses in one
-                              # cell stop the run. Ignored when poses.csv gives grid indices.
+  graph: auto                 # auto: the grid when poses.csv gives grid indices (or snap_spacing is set),
+                              # else rng; grid: always the grid (needs grid indices or snap_spacing);
+                              # rng: relative neighbourhood graph of the positions (connected; on a
+                              # square grid exactly its 4-connected grid); knn: each pose to its knn
+                              # nearest; radius: poses within radius x the median neighbour spacing
+  connectivity: 4             # grid graph: adjacent cells 4 (sides) or 8 (sides and diagonals); thesis: unclear, 4
+  snap_spacing: null          # for a poses.csv without grid_i, grid_j: null joins the poses by position
+                              # (graph above); a number rounds each pose's x, y to a grid of this spacing
+                              # with origin at the minimum x, y (m; two poses in one cell stop the run).
+                              # Ignored when poses.csv gives grid indices.
+  knn: 4                      # graph knn: neighbours per pose (the graph is their symmetric union)
+  radius: 1.5                 # graph radius: join poses within this multiple of the median neighbour spacing
   max_grid_offset: 0.5        # when poses.csv gives grid indices: a pose's x, y may lie at most this many grid
                               # spacings from its cell's nominal position (an affine grid fitted to all
                               # poses); farther stops the run naming the line. null: no check
@@ -106,6 +115,9 @@ classes:
     max_ray_residual_deg: 3.0 # largest angle between a member's viewing ray and the triangulated point
                               # (deg; ~3x the nominal heading error; 0 switches the check off)
     max_size_ratio: 1.5       # largest ratio of two members' metric keypoint sizes (size x depth / fx)
+    max_excluded_fraction: 0.25  # the check switches itself off, with a warning in the log and the
+                              # report, where it would exclude more than this fraction of the retained
+                              # keypoints: the cameras are then not level at one height (room: 0.05)
   truth:                      # scoring against the rendered ground truth (presets only)
     tolerance_m: 0.02         # two keypoints are one scene feature if their 3-D points are this close (m)
     tolerance_rel: 0.15       # ... or closer than this fraction of their mean metric keypoint size
@@ -123,7 +135,8 @@ poses:
   pairs:
     min_correspondences: 20   # m: fewest correspondences (shared classes, plus descriptor matches) for a pair of images (>= 5)
     max_partners: 10          # per image keep the partners with most correspondences (0 = every pair)
-    match_radius_m: 0.55      # also match descriptors of images whose nominal centres are at most this far apart (m; 0 = classes only)
+    match_radius: 2.2         # also match descriptors of images whose nominal centres are at most this many median
+                              # neighbour spacings apart (room: 2.2 x 0.25 m = 0.55 m; 0 = classes only)
     match_max_yaw_deg: 30.0   # ... and whose nominal headings differ by at most this (deg)
     match_ratio: 0.8          # descriptor match: mutual nearest neighbours, each nearer than this times the second nearest
     method: accurate          # robust estimator of essential matrix and homography: accurate (OpenCV USAC_ACCURATE) or magsac (USAC_MAGSAC: slower, slightly more accurate)
@@ -141,7 +154,17 @@ poses:
   translation:
     max_residual_deg: 5.0     # final rejection threshold on the angle between measured and fitted direction (deg)
     robust_rounds: 4          # rejection rounds, as for rotations
-    parallel_deg: 5.0         # incremental construction (SPEC 3.5): directions closer than this count as parallel; only poses it reaches are solved (deg)
+    parallel_deg: 5.0         # incremental construction (SPEC 3.5): directions closer than this count as parallel; without the distance prior only poses it reaches are solved (deg)
+    distance_sigma_m: 0.05    # prior on each pair's distance: its poses' nominal distance, with this std. dev. (m); fixes chains of parallel directions (a forward drive); 0 = directions only (the thesis's fit)
+  refine:                     # bundle adjustment of our fit (pycolmap) on the pairs' inlier correspondences: method ours_refined
+    enabled: true             # run it (and report ours_refined beside ours); room: 0.166 -> 0.091 deg, 0.44 -> 0.17 cm, +20 s CPU
+    rounds: 1                 # adjust-and-filter rounds (2 x 50 iterations: castle-P19 0.27 -> 0.23 deg, 7.7 -> 6.4 cm)
+    max_reprojection_px: 2.0  # after each round drop observations reprojecting worse than this (px)
+    loss_scale_px: 1.0        # scale of the robust Cauchy loss (px)
+    min_angle_deg: 1.5        # smallest triangulation angle of a point (deg)
+    max_iterations: 10        # Ceres iterations per adjustment (room: 2 rounds x 50 gave 0.092 deg, 0.17 cm too, at 5x the time)
+    position_sigma: 0.04      # prior tying each camera centre to our fitted one, in median neighbour spacings (room: 1 cm); fixes the gauge of parts sharing no point
+  downstream: ours_refined    # poses the later stages use (landmark databases): ours or ours_refined (needs refine.enabled)
   colmap:
     min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
     max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)

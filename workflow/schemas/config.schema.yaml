@@ -201,10 +201,13 @@ properties:
   pose_graph:
     type: object
     additionalProperties: false
-    required: [connectivity, snap_spacing]
+    required: [graph, connectivity, snap_spacing, knn, radius]
     properties:
+      graph: {enum: [auto, grid, rng, knn, radius]}
       connectivity: {enum: [4, 8]}
-      snap_spacing: {$ref: "#/$defs/positive"}
+      snap_spacing: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}]}
+      knn: {type: integer, minimum: 1}
+      radius: {$ref: "#/$defs/positive"}
       max_grid_offset: {anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]}
   classes:
     type: object
@@ -217,10 +220,11 @@ properties:
       geometry:
         type: object
         additionalProperties: false
-        required: [max_ray_residual_deg, max_size_ratio]
+        required: [max_ray_residual_deg, max_size_ratio, max_excluded_fraction]
         properties:
           max_ray_residual_deg: {type: number, minimum: 0, maximum: 180}
           max_size_ratio: {type: number, minimum: 1}
+          max_excluded_fraction: {type: number, minimum: 0, maximum: 1}
       truth:
         type: object
         additionalProperties: false
@@ -233,17 +237,17 @@ properties:
   poses:
     type: object
     additionalProperties: false
-    required: [seed, pairs, rotation, translation, colmap]
+    required: [seed, pairs, rotation, translation, refine, downstream, colmap]
     properties:
       seed: {type: integer, minimum: 0}
       pairs:
         type: object
         additionalProperties: false
-        required: [min_correspondences, max_partners, match_radius_m, match_max_yaw_deg, match_ratio, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
+        required: [min_correspondences, max_partners, match_radius, match_max_yaw_deg, match_ratio, method, threshold_px, confidence, max_iterations, sigma0_px, homography_ratio]
         properties:
           min_correspondences: {type: integer, minimum: 5}
           max_partners: {type: integer, minimum: 0}
-          match_radius_m: {$ref: "#/$defs/nonnegative"}
+          match_radius: {$ref: "#/$defs/nonnegative"}
           match_max_yaw_deg: {type: number, minimum: 0, maximum: 180}
           match_ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
           method: {enum: [magsac, accurate]}
@@ -265,11 +269,25 @@ properties:
       translation:
         type: object
         additionalProperties: false
-        required: [max_residual_deg, robust_rounds, parallel_deg]
+        required: [max_residual_deg, robust_rounds, parallel_deg, distance_sigma_m]
         properties:
           max_residual_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
           robust_rounds: {type: integer, minimum: 1, maximum: 10}
           parallel_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+          distance_sigma_m: {$ref: "#/$defs/nonnegative"}
+      refine:
+        type: object
+        additionalProperties: false
+        required: [enabled, rounds, max_reprojection_px, loss_scale_px, min_angle_deg, max_iterations, position_sigma]
+        properties:
+          enabled: {type: boolean}
+          rounds: {type: integer, minimum: 1}
+          max_reprojection_px: {$ref: "#/$defs/positive"}
+          loss_scale_px: {$ref: "#/$defs/positive"}
+          min_angle_deg: {$ref: "#/$defs/nonnegative"}
+          max_iterations: {type: integer, minimum: 1}
+          position_sigma: {$ref: "#/$defs/positive"}
+      downstream: {enum: [ours, ours_refined]}
       colmap:
         type: object
         additionalProperties: false

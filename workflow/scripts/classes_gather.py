@@ -6,18 +6,19 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_geometry import consistent_classes
+from landmarkdb.classes_geometry import consistent_classes, level_check_verdict
 from landmarkdb.classes_tables import (classes_table, feature_image_rows, image_poses,
                                        matches_from_table, pose_graph, visibility_table)
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
 from landmarkdb.logs import log
+from landmarkdb.pose_graph import PositionGraph, graph_provenance
 
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
     poses = read_poses(inp.poses, par.snap)
-    pose_ids, _ = pose_graph(poses, int(par.connectivity))
+    pose_ids, _ = pose_graph(poses, int(par.connectivity), PositionGraph(**par.graph) if par.graph else None)
     camera = read_camera(inp.camera)
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
     rows = feature_image_rows(features.column("image").to_numpy(zero_copy_only=False), poses,
@@ -25,21 +26,30 @@ def main(snakemake):
     feature_pose = image_poses(poses, pose_ids)[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
     classes = equivalence_classes(feature_pose, matches)
-    geo = par.geometry
+    geo, verdict = par.geometry, None
     if geo["max_ray_residual_deg"] > 0:
         def floats(table, name):
             return np.asarray(table.column(name), dtype=np.float64)
-        classes = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
+        checked = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
                                      floats(features, "size"), floats(poses, "x")[rows],
                                      floats(poses, "y")[rows], floats(poses, "yaw_deg")[rows],
                                      geo["max_ray_residual_deg"], geo["max_size_ratio"])
+        verdict = level_check_verdict(int(np.count_nonzero(classes.class_id >= 0)),
+                                      int(np.count_nonzero(checked.class_id >= 0)),
+                                      geo["max_excluded_fraction"])
+        if verdict:
+            log.warning("%s", verdict)
+        else:
+            classes = checked
     counts = summary(classes, feature_pose, len(pose_ids))
+    if verdict:
+        counts["geometry_check_off"] = verdict
     counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),
                   one_way_matches=len(matches.one_way))
     for key, value in counts.items():
         log.info("%s: %s", key, value)
     params = {"eps": par.eps, "tau": par.tau, "connectivity": par.connectivity, "geometry": dict(geo),
-              "snap_spacing": par.snap}
+              "snap_spacing": par.snap, **graph_provenance(par.graph)}
     inputs = {"features": inp.features, "poses": inp.poses, "camera": inp.camera}
     write_parquet(classes_table(features, pose_ids, feature_pose, classes), out.classes,
                   stage="classes", params=params, inputs=inputs)

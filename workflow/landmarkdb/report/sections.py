@@ -41,11 +41,14 @@ def dataset_section(data: ReportData) -> tuple[h.Section, Figures]:
         ["images", images],
         ["poses", len(u["pose"])],
         ["images per pose", _ratio(images, len(u["pose"]))],
-        ["pose grid (cells along i × j)", f"{ni} × {nj}"],
+        ["pose grid (cells along i × j)", f"{ni} × {nj}"] if data.graph is None else
+        ["pose graph (no grid indices)", f"{data.graph['kind']}, {int(data.adjacency().nnz // 2)} edges"],
         ["grid spacing (m, median nearest-pose distance)", spacing],
         ["x range (m)", _fmt_range(u["x"])],
         ["y range (m)", _fmt_range(u["y"])],
-        ["ground truth", "yes (rendered preset)" if data.has_truth() else "no (user dataset)"],
+        ["ground truth", ("yes (rendered preset)" if "purity" in data.metrics.get("classes", {})
+                          else "yes (poses only: gt/cameras.parquet)") if data.has_truth()
+         else "no (user dataset)"],
     ]
     figs: Figures = {}
     parts = []
@@ -146,10 +149,12 @@ def classes_section(data: ReportData) -> tuple[h.Section, Figures]:
         side.append(h.note("No ground truth for this dataset: class purity, precision and recall "
                            "need a rendered preset.", info=True))
     parts.append(h.row(*side))
+    if "geometry_check_off" in c:  # the level-camera check switched itself off (classes_geometry)
+        parts.insert(1, h.note(c["geometry_check_off"]))
     return h.Section("classes", "Feature classes", "".join(parts)), figs
 
 
-_METHODS = ("ours", "colmap_incremental", "colmap_global")
+_METHODS = ("ours", "ours_refined", "colmap_incremental", "colmap_global")
 
 
 def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -170,6 +175,25 @@ def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarra
     registered = np.asarray(t.column("registered").fill_null(False).to_numpy(), bool)[take] & have
     registered &= np.isfinite(centres).all(axis=1) & np.isfinite(quats).all(axis=1)
     return centres, quats, registered
+
+
+def _unregistered_and_tilt(ours: dict | None) -> list[str]:
+    """Sentences on the images our fit left out (and why) and on the frame's levelling."""
+    if not isinstance(ours, dict):
+        return []
+    out = [f"Our fit left {h.fmt(n)} images unregistered: {reason}."
+           for reason, n in (ours.get("unregistered_images") or {}).items()]
+    if ours.get("poses_fixed_by_distance_prior"):
+        out.append(f"{h.fmt(ours['poses_fixed_by_distance_prior'])} poses are placed with the "
+                   "nominal distances (directions alone leave them free).")
+    if ours.get("camera_tilt_deg_median") is not None:
+        slope = ours.get("path_plane_tilt_deg")
+        out.append(f"Levelled with the cameras' own up direction: residual camera tilt "
+                   f"{h.fmt(ours['camera_tilt_deg_median'])}° median, "
+                   f"{h.fmt(ours.get('camera_tilt_deg_max'))}° max"
+                   + (f"; the camera centres' plane slopes by {h.fmt(slope)}°." if slope is not None
+                      else "."))
+    return out
 
 
 def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
@@ -210,6 +234,7 @@ def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
     if p.get("speedup_vs_colmap_incremental") is not None:
         extra.append(f"Ours is {h.fmt(p['speedup_vs_colmap_incremental'])}× as fast as COLMAP's "
                      "incremental mapper.")
+    extra += _unregistered_and_tilt(p.get("ours"))
     if extra:
         parts.append(h.paragraph(" ".join(extra)))
     methods = {m: a for m in (*_METHODS, "truth") if (a := _method_arrays(data, m)) is not None}
@@ -326,6 +351,8 @@ def _filtered_away(data: ReportData) -> str | None:
     if f.get("classes_after") != 0:
         return None
     dropped = ", ".join(f"{n} {r.replace('_', ' ')}" for r, n in sorted(f.get("dropped", {}).items()))
+    if f.get("nothing_left"):  # the filter's own message, naming the setting to change
+        return f"{f['nothing_left']}, so no pose sees any feature"
     return (f"filtering kept none of the {h.fmt(f.get('classes_before'))} classes"
             + (f" (dropped: {dropped})" if dropped else "") + ", so no pose sees any feature")
 
@@ -334,10 +361,10 @@ def _no_region_reason(k: int, eps: int, delta: int | None, coverable: int) -> st
     """Why a setting has no region although some classes survived filtering."""
     if coverable == 0:
         ball = f" from every pose of its {eps}-neighbourhood" if eps else ""
-        return f"no pose sees {k} filtered features{ball}"
+        return f"no pose sees {k} filtered features{ball}: lower regions.k or regions.eps"
     poses = "1 pose is" if coverable == 1 else f"{coverable} poses are"
     return (f"{poses} k-coverable, but no candidate region covers more than delta = "
-            f"{h.fmt(delta)} new poses (the hole rule)")
+            f"{h.fmt(delta)} new poses (the hole rule): lower regions.delta")
 
 
 def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
@@ -349,8 +376,8 @@ def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
     world = None
     if vis is not None:
         index = np.searchsorted(u["pose"], np.asarray(vis.column("pose")))
-        world, _ = visibility_world(u["grid_i"], u["grid_j"], np.c_[u["x"], u["y"]], index,
-                                    np.asarray(vis.column("class")), data.connectivity)
+        world, _ = visibility_world(data.adjacency(), np.c_[u["x"], u["y"]], index,
+                                    np.asarray(vis.column("class")))
     rows, figs, maps = [], {}, []
     filtered_away = _filtered_away(data)
     for s in settings:

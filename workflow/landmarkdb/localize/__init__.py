@@ -1,0 +1,32 @@
+"""Localization in landmark databases (issue 13, SPEC §4): pure functions, no I/O.
+
+* ``database``: :class:`LandmarkDatabase` (3-D points, descriptors, optional :class:`Regions`
+  with model views and the overlap graph); builders :func:`region_database` (ours, from a
+  setting's landmarks and regions tables), :func:`full_database` (every class with a 3-D point),
+  :func:`subset` (the same-budget baselines), :func:`visibility_rows`, :func:`image_poses`.
+* ``selection``: the same-budget baselines, exactly N points each: :func:`k_cover`,
+  :func:`random_subset`, :func:`summarization_ilp`.
+* ``matching``: query → database descriptors, OpenCV 2-NN + ratio test, one match per point.
+* ``planar``: level camera (or rig) at known height, 2-point minimal solver in skimage RANSAC,
+  reprojection refinement: :func:`planar_pose`.
+* ``pnp``: 6-DoF pose with pycolmap, generalized over a query's rig: :func:`absolute_pose`.
+* ``localizer``: :class:`LocalizeParams`, :class:`Query`, :class:`Estimate`;
+  :func:`localize_regions` (region voting, on-line mode with a prior region),
+  :func:`localize_full`, :func:`nearest_pose`.
+"""
+
+from .database import (ImagePoses, LandmarkDatabase, ModelView, Regions, full_database, image_poses,
+                       region_database, subset, visibility_rows)
+from .localizer import (Estimate, LocalizeParams, Query, localize_full, localize_regions,
+                        nearest_pose)
+from .matching import Matches, match
+from .planar import planar_pose
+from .pnp import PoseResult, absolute_pose
+from .selection import k_cover, random_subset, summarization_ilp
+
+__all__ = [
+    "Estimate", "ImagePoses", "LandmarkDatabase", "LocalizeParams", "Matches", "ModelView", "PoseResult",
+    "Query", "Regions", "absolute_pose", "full_database", "image_poses", "k_cover", "localize_full",
+    "localize_regions", "match", "nearest_pose", "planar_pose", "random_subset", "region_database",
+    "subset", "summarization_ilp", "visibility_rows",
+]

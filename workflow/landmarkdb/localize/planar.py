@@ -1,0 +1,163 @@
+"""Absolute pose of a level camera (or a rig of level cameras) at known height: x, y and yaw.
+
+The robot's camera is level at a known height h, so a pose has three unknowns: the centre
+(x, y) and the base yaw θ; a rig's image i looks at yaw θ + o_i (known offsets o_i: the database
+headings). Convention: ``capture.world_from_cam`` (yaw from +x towards +y, world z up).
+
+**Per correspondence.** A pixel (u, v) with a = (u − cx)/fx, b = (v − cy)/fy has, in the
+world, the direction R_z(θ + o) (1, −a, −b): horizontal azimuth θ + o + α with α = −atan(a)
+and elevation tan β = −b / √(1 + a²). A point P at height Z therefore lies at horizontal range
+ρ = (Z − h) / tan β from the centre, valid when positive.
+
+**Minimal sample: two correspondences** (four equations, three unknowns). Let e_i be the unit
+bearing of point i in the base frame (angle o_i + α_i). The range of the point whose elevation
+is better conditioned, i (smallest dρ/dβ = (ρ² + (Z − h)²)/|Z − h|), is taken from its
+elevation; both azimuths are used exactly. The horizontal distance D = |P_j − P_i| and the
+angle between e_i and e_j give, by the law of cosines, ρ_j² − 2 ρ_i ρ_j (e_i·e_j) + ρ_i² − D² = 0:
+ρ_j = ρ_i c ± √(D² − ρ_i² (1 − c²)), c = e_i·e_j; of two positive roots the one nearer the
+range from j's own elevation is kept (that is where the fourth equation enters). Then
+v = ρ_j e_j − ρ_i e_i is P_j − P_i in the base frame, so θ = ∠(P_j − P_i) − ∠v and
+(x, y) = P_i − R(θ) ρ_i e_i. No solution: no valid range, negative discriminant, no positive
+root, or P_i, P_j on one vertical line. Noise-free data give the exact pose (tested, single camera
+and rig).
+
+**Robust estimate.** ``skimage.measure.ransac`` (seeded) over the minimal solver, inliers by
+reprojection error in pixels; then Levenberg–Marquardt-style refinement of (x, y, θ) on the
+reprojection error of all correspondences with a soft-L1 loss (``scipy.optimize.least_squares``,
+scale = the inlier threshold), and the inliers recounted at the refined pose.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from scipy.optimize import least_squares
+from skimage.measure import ransac
+
+from ..camera import Camera
+from ..capture import world_from_cam
+from .pnp import PoseResult
+
+_BEHIND_PX = 1e4  # reprojection error of a point behind the camera (px)
+
+
+def view_angles(uv: np.ndarray, camera: Camera) -> tuple[np.ndarray, np.ndarray]:
+    """(azimuth α relative to the camera's heading, tan of the elevation β) of OpenCV pixels."""
+    a = (np.asarray(uv, np.float64)[:, 0] - camera.cx) / camera.fx
+    b = (np.asarray(uv, np.float64)[:, 1] - camera.cy) / camera.fy
+    return -np.arctan(a), -b / np.sqrt(1.0 + a * a)
+
+
+def minimal_pose(uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray, camera: Camera,
+                 height: float) -> np.ndarray | None:
+    """(x, y, θ in rad) from two correspondences (module doc), or None."""
+    alpha, tan_beta = view_angles(uv, camera)
+    az = alpha + offset_rad
+    e = np.c_[np.cos(az), np.sin(az)]
+    dz = xyz[:, 2] - height
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = dz / tan_beta
+        valid = np.isfinite(rho) & (rho > 0)
+        sens = np.where(valid, (rho ** 2 + dz ** 2) / np.abs(dz), np.inf)
+    if not valid.any():
+        return None
+    i = int(np.argmin(sens))
+    j = 1 - i
+    d = xyz[j, :2] - xyz[i, :2]
+    c = float(e[i] @ e[j])
+    disc = float(d @ d) - rho[i] ** 2 * (1.0 - c * c)
+    if disc < 0:
+        return None
+    roots = rho[i] * c + np.array([-1.0, 1.0]) * np.sqrt(disc)
+    roots = roots[roots > 0]
+    if len(roots) == 0:
+        return None
+    if len(roots) == 2:
+        if not valid[j]:
+            return None
+        roots = roots[[int(np.argmin(np.abs(roots - rho[j])))]]
+    v = roots[0] * e[j] - rho[i] * e[i]
+    if np.hypot(*v) < 1e-9 or np.hypot(*d) < 1e-9:
+        return None
+    theta = np.arctan2(d[1], d[0]) - np.arctan2(v[1], v[0])
+    ct, st = np.cos(theta), np.sin(theta)
+    centre = xyz[i, :2] - rho[i] * np.array([ct * e[i, 0] - st * e[i, 1], st * e[i, 0] + ct * e[i, 1]])
+    return np.array([centre[0], centre[1], np.arctan2(st, ct)])
+
+
+def reprojection(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray,
+                 camera: Camera, height: float) -> np.ndarray:
+    """(n, 2) pixel residuals predicted − observed at pose (x, y, θ); _BEHIND_PX behind a camera."""
+    centre = np.array([pose[0], pose[1], height])
+    out = np.empty((len(uv), 2))
+    for o in np.unique(offset_rad):
+        at = offset_rad == o
+        p = (xyz[at] - centre) @ world_from_cam(np.degrees(pose[2] + o))  # rows: R_cam_from_world p
+        ahead = p[:, 2] > 1e-6
+        res = np.full((int(at.sum()), 2), _BEHIND_PX)
+        res[ahead] = camera.project(p[ahead]) - uv[at][ahead]
+        out[at] = res
+    return out
+
+
+def refine(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray,
+           camera: Camera, height: float, scale_px: float | None) -> np.ndarray:
+    """Pose minimising the reprojection error (soft-L1 with ``scale_px``; None: plain squares)."""
+    def fun(p):
+        return reprojection(p, uv, xyz, offset_rad, camera, height).ravel()
+
+    kw = {"loss": "soft_l1", "f_scale": scale_px} if scale_px else {}
+    sol = least_squares(fun, np.asarray(pose, np.float64), x_scale=np.array([0.1, 0.1, 0.01]), **kw)
+    return sol.x
+
+
+class _PlanarModel:
+    """skimage RANSAC model; ``camera`` and ``height`` are set on a per-call subclass."""
+
+    camera: Camera
+    height: float
+
+    def __init__(self, pose: np.ndarray):
+        self.pose = pose
+
+    @classmethod
+    def from_estimate(cls, uv, xyz, offset_rad):
+        if len(uv) == 2:
+            pose = minimal_pose(uv, xyz, offset_rad, cls.camera, cls.height)
+        else:  # final fit on the consensus set: minimal on a well-spread pair, then least squares
+            _, tan_beta = view_angles(uv, cls.camera)
+            i = int(np.argmax(np.abs(tan_beta)))
+            j = int(np.argmax(np.linalg.norm(xyz[:, :2] - xyz[i, :2], axis=1)))
+            pose = minimal_pose(uv[[i, j]], xyz[[i, j]], offset_rad[[i, j]], cls.camera, cls.height)
+            if pose is not None:
+                pose = refine(pose, uv, xyz, offset_rad, cls.camera, cls.height, None)
+        return cls(pose) if pose is not None else None
+
+    def residuals(self, uv, xyz, offset_rad):
+        r = reprojection(self.pose, uv, xyz, offset_rad, self.camera, self.height)
+        return np.hypot(r[:, 0], r[:, 1])
+
+
+def planar_pose(uv: np.ndarray, xyz: np.ndarray, image: np.ndarray, offsets_deg: np.ndarray,
+                camera: Camera, height: float, max_error_px: float, max_trials: int,
+                rng: np.random.Generator) -> PoseResult | None:
+    """Level-camera pose at ``height`` from 2D-3D matches of a rig (module doc), or None.
+
+    uv (n, 2) OpenCV pixels, xyz (n, 3), image (n,) index into offsets_deg (deg).
+    """
+    uv, xyz = np.asarray(uv, np.float64), np.asarray(xyz, np.float64)
+    if len(uv) < 2:
+        return None
+    offset = np.radians(np.asarray(offsets_deg, np.float64))[np.asarray(image, np.int64)]
+    model = type("PlanarModel", (_PlanarModel,), {"camera": camera, "height": float(height)})
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "No inliers found": reported as None below
+        best, inliers = ransac((uv, xyz, offset), model, min_samples=2, residual_threshold=max_error_px,
+                               max_trials=max_trials, stop_probability=0.999, rng=rng)
+    if best is None or inliers is None or best.pose is None:
+        return None
+    pose = refine(best.pose, uv, xyz, offset, camera, height, max_error_px)
+    err = np.hypot(*reprojection(pose, uv, xyz, offset, camera, height).T)
+    return PoseResult(np.array([pose[0], pose[1], height]), float(np.degrees(pose[2]) % 360.0),
+                      err < max_error_px)

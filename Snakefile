@@ -15,6 +15,7 @@ include: "workflow/rules/classes.smk"
 include: "workflow/rules/poses.smk"
 include: "workflow/rules/filter.smk"
 include: "workflow/rules/regions.smk"
+include: "workflow/rules/localize.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/simulate.smk"
 
@@ -31,6 +32,7 @@ rule all:
         poses_metrics=f"data/{DATASET}/metrics/poses.json",
         filtered=f"data/{DATASET}/visibility_filtered.parquet",
         regions=region_outputs(DATASET),
+        localization=localization_outputs(DATASET),
         metrics=f"reports/{DATASET}/metrics.json",
         report=f"reports/{DATASET}/index.html",
 
@@ -77,6 +79,14 @@ rule regions:
     localrule: True
     input:
         region_outputs(DATASET),
+
+
+rule localize:
+    localrule: True
+    input:
+        f"data/{DATASET}/points.parquet",
+        localization_outputs(DATASET),
+        localize_metric_fragments(DATASET),
 
 
 rule report:

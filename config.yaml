@@ -297,3 +297,98 @@ simulate:
         extent_deg: [{p: 1.0, normal: [45.0, 4.0]}]
         range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]
         range_max_m: [{p: 1.0, normal: [17.5, 2.0]}]
+
+# --- Stage "localize": does the landmark database find the robot? (issue 13) -------------------
+# Queries that never entered the database are localized against every region database, the full
+# database, same-budget baselines and the nearest database pose; reports/<d>/metrics.json gets a
+# "localization" section. A rendered preset gets a query set (data/<d>/queries/); a user's dataset
+# is localized if it holds its own queries/ folder in the dataset format (poses.csv there is the
+# ground truth; without it only estimates and timings are reported).
+localize:
+  queries:
+    seed: 11                  # seeds the query positions, yaws, jitter, exposure and sensor noise
+    clearance_m: 0.3          # query positions keep this distance from every obstacle footprint (m)
+    counts:                   # per preset: rig queries (one image per database heading, from a
+                              # uniformly random base yaw) and single-image queries (random yaw)
+      room: {poses: 300, single: 300}
+      room-tiny: {poses: 6, single: 6}
+  points:                     # 3-D landmarks (points.parquet): retained classes triangulated from the
+                              # fitted poses (poses.parquet, method ours)
+    max_ray_residual_deg: 0.5 # a member whose viewing ray misses the point by more is dropped (deg;
+                              # the fitted headings are good to ~0.2 deg, the nominal ones to ~1 deg)
+    max_size_ratio: 1.5       # largest ratio of two kept members' metric keypoint sizes
+    min_members: 2            # fewest kept members of a triangulated class
+    min_triangulation_deg: 1.0  # the kept rays must span at least this angle (deg; else no depth)
+  descriptors: members        # descriptors a landmark keeps, in every database: members (one per
+                              # retained class member: the point seen from every database viewpoint,
+                              # so an off-grid query finds one taken nearby) or representative (one
+                              # per class, the thesis's model feature: smallest)
+  seed: 0                     # seeds RANSAC (per query) and the random baseline
+  ilp_time_limit_s: 60        # HiGHS time limit of the summarization ILP baseline (s)
+  localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)
+    ratio: 0.8                # Lowe's ratio test of a query descriptor's two nearest database descriptors
+    solver: planar            # planar (level camera at known height: x, y, yaw; 2-point minimal sample)
+                              # or pnp (pycolmap 6-DoF, where a candidate has >= pnp_min_matches)
+    max_error_px: 6.0         # RANSAC inlier threshold on the reprojection error (px)
+    min_inliers: 8            # full database and baselines: a pose needs this many inliers
+    region_min_inliers: 4     # region database: a candidate needs this many matched landmarks and inliers
+    pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
+    ransac_trials: 1000       # planar RANSAC's maximum trials
+    max_candidates: 10        # region candidates tried (in vote order) before giving up
+
+# --- Stage "tracking": a moving robot tracked with the landmark databases (issue 16) ------------
+# A rendered preset gets trajectories (data/<d>/trajectories/<name>/: images of a camera rig at the
+# database's heading offsets around the robot's heading, per-frame true pose, noisy wheel odometry);
+# a user's dataset is tracked on every folder it holds there in the same format (README). Trackers:
+# sigma-MCL (seed 001), EKF with a known map, active and measuring everything (seed 002), the
+# single-frame localizer per frame and dead reckoning, each with the whole rig and with its forward
+# camera alone; data/<d>/tracking/<method>_<trajectory>.parquet, metrics.json section "tracking".
+tracking:
+  seed: 5                     # seeds paths, odometry noise, rendering jitter and every filter
+  trajectories:               # per preset: trajectory name -> frames
+    room: {walk-a: 300, walk-b: 300, walk-c: 300}
+    room-tiny: {walk-a: 40}
+  databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)
+  floor:                      # free floor of paths, unknown starts and kidnappings: the sampling area
+    margin_m: 0.0             # ... (grid bounding box) grown by this margin (m), inside the room,
+    clearance_m: 0.3          # ... farther than this from every box footprint (m)
+  path:                       # smooth random paths (landmarkdb.tracking.trajectory)
+    step_min_m: 0.10          # shortest step per frame (m; sharp turns)
+    step_max_m: 0.20          # longest step per frame (m; straight stretches)
+    max_turn_deg: 10.0        # largest heading change per frame (deg)
+    lookahead_m: 1.2          # an arc this long must stay on the free floor before a step (m)
+    waypoint_clearance_m: 0.7 # waypoints keep this distance from the free floor's edge (m; > turning radius)
+    waypoint_radius_m: 0.3    # a waypoint counts as reached this close (m)
+    patience: 60              # frames before an unreached waypoint is replaced
+  odometry:                   # wheel-odometry error per step (sd), for the rendered odometry and the filters
+    translation_per_m: 0.05   # sd of dx, dy per metre of the step (fraction)
+    translation_floor_m: 0.002  # ... plus this (m)
+    rotation_per_rad: 0.05    # sd of dyaw per radian turned (fraction)
+    rotation_per_m_deg: 1.0   # ... plus this per metre travelled (deg/m)
+    rotation_floor_deg: 0.2   # ... plus this (deg)
+  mcl:                        # sigma-MCL (landmarkdb.tracking.mcl)
+    particles: 300            # particles (seed 001: 100-500)
+    phi: 0.8                  # share of the motion proposal; the rest from the dual proposal (seed 001: 0.8)
+    hypotheses: 100           # random match pairs solved for a pose per frame (seed 001: K ~ 100 subsets)
+    jitter_m: 0.03            # dual-proposal particles: position jitter around their hypothesis (m)
+    jitter_deg: 1.5           # ... and heading jitter (deg)
+    kde_bandwidth_m: 0.25     # kernel density of the predicted belief: position bandwidth (m)
+    kde_bandwidth_deg: 10.0   # ... heading bandwidth (deg)
+    kidnap_prior: 0.05        # share of a uniform density over the free floor in the predicted belief
+    estimate_radius_m: 0.4    # estimate: mean of the particles this close to the densest one (m)
+    estimate_radius_deg: 20.0 # ... and this close in heading (deg)
+    sigma_px: 3.0             # observation likelihood: reprojection noise of a right match (px)
+    outlier_prob: 0.5         # ... prior probability that a match is wrong (uniform over the image)
+  ekf:                        # EKF with the map's 3-D points known (landmarkdb.tracking.ekf)
+    sigma_px: 3.0             # measurement noise (px)
+    gate_chi2: 9.21           # innovation gate (Mahalanobis distance squared; chi2 99 % at 2 dof)
+    measurements: 3           # active variant: landmarks measured per frame, most uncertain first (seed 002)
+    init_sigma_m: 0.3         # covariance at the first fix: position sd (m)
+    init_sigma_deg: 10.0      # ... heading sd (deg)
+  protocol:
+    kidnap_fraction: 0.5      # the robot is carried away before this share of the frames (0 = never)
+    kidnap_min_distance_m: 2.0  # ... to a recorded frame at least this far from where it was (m)
+    kidnap_min_after: 100     # ... with at least this many frames left after it
+    max_error_m: 0.2          # a frame is within when its position error is at most this (m; seed 001)
+    max_error_deg: 6.0        # ... and its heading error at most this (deg; seed 001)
+    stable_frames: 10         # converged/recovered: the first frame from which this many are within

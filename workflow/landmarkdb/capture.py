@@ -14,6 +14,10 @@ from .dataset import POSES_SCHEMA
 
 # camera axes at yaw 0 in the world: x_cam -> -y, y_cam -> -z, z_cam (forward) -> +x
 _BASE = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+CAMERA_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
+                  "center_z", "yaw_deg", "pitch_deg", "roll_deg", "gain")
+CAMERAS_SCHEMA = pa.schema([("image", pa.string()), ("pose", pa.int32())]
+                           + [(c, pa.float64()) for c in CAMERA_COLUMNS[2:]])
 
 
 def world_from_cam(yaw_deg: float, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> np.ndarray:
@@ -39,9 +43,7 @@ def plan(preset: dict) -> tuple[pa.Table, pa.Table]:
     rng = np.random.default_rng([int(preset["seed"]), 1])
 
     rows: dict[str, list] = {c: [] for c in POSES_SCHEMA.names}
-    cams: dict[str, list] = {c: [] for c in ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz",
-                                           "center_x", "center_y", "center_z", "yaw_deg", "pitch_deg",
-                                           "roll_deg", "gain")}
+    views: dict[str, list] = {c: [] for c in ("image", "pose", "centre", "yaw", "pitch", "roll", "gain")}
     for j in range(ny):
         for i in range(nx):
             pose = j * nx + i
@@ -52,18 +54,27 @@ def plan(preset: dict) -> tuple[pa.Table, pa.Table]:
                 yaw = h + rng.normal(0.0, jit["yaw_deg"])
                 pitch, roll = rng.normal(0.0, jit["tilt_deg"], 2)
                 gain = float(np.clip(1.0 + rng.normal(0.0, expo["gain_sigma"]), 0.5, 1.5))
-                R_cw = world_from_cam(yaw, pitch, roll).T
-                t_cw = -R_cw @ centre
-                qx, qy, qz, qw = Rotation.from_matrix(R_cw).as_quat(canonical=True)
                 for key, val in zip(POSES_SCHEMA.names, (name, pose, i, j, x, y, h % 360)):
                     rows[key].append(val)
-                for key, val in zip(cams, (name, pose, qw, qx, qy, qz, *t_cw, *centre, yaw, pitch, roll,
-                                           gain)):
-                    cams[key].append(float(val) if key not in ("image", "pose") else val)
-    poses = pa.table(rows, schema=POSES_SCHEMA)
-    cam_schema = pa.schema([("image", pa.string()), ("pose", pa.int32())]
-                           + [(c, pa.float64()) for c in list(cams)[2:]])
-    return poses, pa.table(cams, schema=cam_schema)
+                for key, val in zip(views, (name, pose, centre, yaw, pitch, roll, gain)):
+                    views[key].append(val)
+    return pa.table(rows, schema=POSES_SCHEMA), cameras_table(**views)
+
+
+def cameras_table(image: list[str], pose: list[int], centre: list[np.ndarray], yaw: list[float],
+                  pitch: list[float], roll: list[float], gain: list[float]) -> pa.Table:
+    """The true-cameras table (gt/cameras.parquet) of images with the given camera centres (m),
+    yaw, pitch and roll (deg; :func:`world_from_cam`) and exposure gains."""
+    cams: dict[str, list] = {c: [] for c in CAMERA_COLUMNS}
+    for row in zip(image, pose, centre, yaw, pitch, roll, gain):
+        name, pose_id, c, yaw_deg, pitch_deg, roll_deg, g = row
+        R_cw = world_from_cam(yaw_deg, pitch_deg, roll_deg).T
+        t_cw = -R_cw @ c
+        qx, qy, qz, qw = Rotation.from_matrix(R_cw).as_quat(canonical=True)
+        for key, val in zip(cams, (name, pose_id, qw, qx, qy, qz, *t_cw, *c, yaw_deg, pitch_deg,
+                                   roll_deg, g)):
+            cams[key].append(float(val) if key not in ("image", "pose") else val)
+    return pa.table(cams, schema=CAMERAS_SCHEMA)
 
 
 def camera_pose(cameras: pa.Table, row: int) -> tuple[np.ndarray, np.ndarray]:

@@ -46,6 +46,12 @@ def nominal_rays(camera: Camera, u: np.ndarray, v: np.ndarray, yaw_deg: np.ndarr
     return rays / np.linalg.norm(rays, axis=1, keepdims=True), forward
 
 
+def ray_point(centres: np.ndarray, rays: np.ndarray) -> np.ndarray:
+    """The point nearest to all rays (centres (n, 3), unit directions (n, 3)) in least squares."""
+    proj = np.eye(3) - rays[:, :, None] * rays[:, None, :]  # projector orthogonal to each ray
+    return np.linalg.pinv(proj.sum(axis=0), hermitian=True) @ np.einsum("nij,nj->i", proj, centres)
+
+
 def consistent_members(centres: np.ndarray, rays: np.ndarray, forward: np.ndarray, size: np.ndarray,
                        fx: float, max_residual_deg: float, max_size_ratio: float) -> np.ndarray:
     """Which members of one class stay (bool mask), by worst-first removal (module doc).
@@ -58,9 +64,7 @@ def consistent_members(centres: np.ndarray, rays: np.ndarray, forward: np.ndarra
     while np.count_nonzero(keep) >= 2:
         idx = np.flatnonzero(keep)
         d, c = rays[idx], centres[idx]
-        proj = np.eye(3) - d[:, :, None] * d[:, None, :]  # projector orthogonal to each ray
-        point = np.linalg.pinv(proj.sum(axis=0), hermitian=True) @ np.einsum("nij,nj->i", proj, c)
-        to_point = point - c
+        to_point = ray_point(c, d) - c
         along = np.einsum("ni,ni->n", to_point, d)
         across = np.linalg.norm(to_point - along[:, None] * d, axis=1)
         residual = np.degrees(np.arctan2(across, along))  # in [0, 180]: 180 behind the camera

@@ -11,6 +11,7 @@ from pathlib import Path
 import cv2
 import numba
 import numpy as np
+import pyarrow as pa
 
 from .artifacts import write_parquet, write_text
 from .camera import Camera
@@ -19,6 +20,7 @@ from .dataset import camera_to_yaml, poses_to_csv
 from .logs import log, progress
 from .render import TexturePyramids, render_image
 from .room import build_room
+from .scene import Scene
 from .textures import all_textures
 
 # Huffman-only deflate: as small as the default for noisy renders, and ~1.5x faster to encode
@@ -57,24 +59,41 @@ def expose(linear: np.ndarray, gain: float, noise_sigma: float, key: int) -> np.
                    np.uint64(key), _NOISE_TABLE)
 
 
-def noise_key(seed: int, image_index: int) -> int:
-    """The 64-bit noise key of one image of a preset."""
-    return int(np.random.default_rng([seed, 2, image_index]).integers(0, 2**63))
+def noise_key(seed: int, image_index: int, stream: int = 2) -> int:
+    """The 64-bit noise key of one image: the render stage's images use stream 2 of the preset
+    seed; other image sets (queries, trajectories) pass their own seed or stream."""
+    return int(np.random.default_rng([seed, stream, image_index]).integers(0, 2**63))
 
 
 def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yaml: str,
                        scene_json: str, cameras_parquet: str, threads: int = 1) -> None:
     """Render every image of ``preset`` and write images/, poses.csv, camera.yaml and gt/."""
-    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    poses, cameras = plan(preset)
     scene = build_room(preset)
+    write_text(scene_json, scene.to_json())
+    render_views(preset, poses, cameras, images_dir, poses_csv, camera_yaml, cameras_parquet,
+                 noise_seed=(int(preset["seed"]), 2), params=preset, inputs={"scene": scene_json},
+                 threads=threads, scene=scene)
+
+
+def render_views(preset: dict, poses: pa.Table, cameras: pa.Table, images_dir: str, poses_csv: str,
+                 camera_yaml: str, cameras_parquet: str, noise_seed: tuple[int, int],
+                 params: dict, inputs: dict | None = None, threads: int = 1,
+                 scene: Scene | None = None) -> None:
+    """Render any list of true cameras (a :func:`capture.cameras_table`) in ``preset``'s room with
+    its camera, exposure noise and supersampling, and write them in the dataset format: images/
+    (replaced atomically), poses.csv (``poses``, one row per image), camera.yaml and the true
+    cameras (``cameras_parquet``, with provenance ``params`` and ``inputs``). Image i's noise is
+    keyed by :func:`noise_key` of ``noise_seed`` = (seed, stream) and i."""
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    scene = scene if scene is not None else build_room(preset)
     textures = all_textures(scene)
     pyramids = TexturePyramids(textures)
     log.info("scene: %d surfaces, %d elements, textures %.0f MB", len(scene.surfaces),
              len(scene.elements), pyramids.buffer.nbytes / 1e6)
-    poses, cameras = plan(preset)
     cam_cfg = preset["camera"]
     camera = Camera.from_hfov(int(cam_cfg["width"]), int(cam_cfg["height"]), float(cam_cfg["hfov_deg"]))
-    seed = int(preset["seed"])
+    seed, stream = (int(v) for v in noise_seed)
     noise = float(preset["exposure"]["noise_sigma"])
     ss = int(preset["supersampling"])
 
@@ -89,7 +108,7 @@ def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yam
             for i in progress(range(len(names)), len(names), "render"):
                 R, t = camera_pose(cameras, i)
                 linear = render_image(scene, pyramids, camera, R, t, ss)
-                img = expose(linear, gains[i], noise, noise_key(seed, i))
+                img = expose(linear, gains[i], noise, noise_key(seed, i, stream))
                 pending.append(pool.submit(cv2.imwrite, str(tmp / names[i]), img, _PNG_FAST))
             if not all(f.result() for f in pending):
                 raise OSError(f"could not write images into {tmp}")
@@ -101,7 +120,5 @@ def synthesize_dataset(preset: dict, images_dir: str, poses_csv: str, camera_yam
 
     write_text(poses_csv, poses_to_csv(poses))
     write_text(camera_yaml, camera_to_yaml(camera))
-    write_text(scene_json, scene.to_json())
-    write_parquet(cameras, cameras_parquet, stage="render", params=preset,
-                  inputs={"scene": scene_json})
+    write_parquet(cameras, cameras_parquet, stage="render", params=params, inputs=inputs or {})
     log.info("rendered %d images of %d poses", len(names), len(set(poses.column("pose").to_pylist())))

@@ -65,7 +65,7 @@ def metric_fragments(dataset):
     if is_preset(dataset):
         names.insert(1, "classes_truth")
     names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
-    return [f"data/{dataset}/metrics/{name}.json" for name in names]
+    return [f"data/{dataset}/metrics/{name}.json" for name in names] + localize_metric_fragments(dataset)
 
 
 # The report page (rule report_html): its figure files, wrapped for `snakemake --report`, and inputs.
@@ -76,6 +76,8 @@ REPORT_FIGURES = {  # figure name -> (caption file under workflow/report/, repor
     "region_sizes": ("region_sizes.rst", "4 Filtering"),
     "visibility_regions": ("visibility_regions.rst", "4 Filtering"),
     "stage_times": ("stage_times.rst", "6 Stage times"),
+    "localization_recall": ("localization_recall.rst", "5b Localization"),
+    "localization_failures": ("localization_failures.rst", "5b Localization"),
 }
 
 
@@ -103,6 +105,7 @@ def report_html_inputs(wildcards):
         "filtered": f"{root}/visibility_filtered.parquet",
         "filter_stats": f"{root}/filter_stats.parquet",
         "regions": [f"{root}/regions/{s}.parquet" for s in REGION_SETTINGS],
+        **localize_report_inputs(wildcards.dataset),
     }
 
 

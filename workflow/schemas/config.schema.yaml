@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: landmarkdb pipeline configuration (config.yaml)
 type: object
 additionalProperties: false
-required: [dataset, render, features, pose_graph, classes, filter, regions, poses, simulate]
+required: [dataset, render, features, pose_graph, classes, filter, regions, poses, simulate, localize]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -320,3 +320,138 @@ properties:
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z0-9_.-]+$"}
         additionalProperties: {$ref: "#/$defs/sim_setting"}
+  localize:
+    type: object
+    additionalProperties: false
+    required: [queries, points, descriptors, seed, ilp_time_limit_s, localizer]
+    properties:
+      descriptors: {enum: [members, representative]}
+      seed: {type: integer, minimum: 0}
+      ilp_time_limit_s: {$ref: "#/$defs/positive"}
+      localizer:
+        type: object
+        additionalProperties: false
+        required: [ratio, solver, max_error_px, min_inliers, region_min_inliers, pnp_min_matches,
+                   ransac_trials, max_candidates]
+        properties:
+          ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
+          solver: {enum: [planar, pnp]}
+          max_error_px: {$ref: "#/$defs/positive"}
+          min_inliers: {type: integer, minimum: 3}
+          region_min_inliers: {type: integer, minimum: 3}
+          pnp_min_matches: {type: integer, minimum: 4}
+          ransac_trials: {type: integer, minimum: 1}
+          max_candidates: {type: integer, minimum: 1}
+      queries:
+        type: object
+        additionalProperties: false
+        required: [seed, clearance_m, counts]
+        properties:
+          seed: {type: integer, minimum: 0}
+          clearance_m: {type: number, minimum: 0}
+          counts:
+            type: object
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [poses, single]
+              properties:
+                poses: {type: integer, minimum: 0}
+                single: {type: integer, minimum: 0}
+      points:
+        type: object
+        additionalProperties: false
+        required: [max_ray_residual_deg, max_size_ratio, min_members, min_triangulation_deg]
+        properties:
+          max_ray_residual_deg: {$ref: "#/$defs/positive"}
+          max_size_ratio: {type: number, minimum: 1}
+          min_members: {type: integer, minimum: 2}
+          min_triangulation_deg: {type: number, minimum: 0}
+  tracking:
+    type: object
+    additionalProperties: false
+    required: [seed, trajectories, databases, floor, path, odometry, mcl, ekf, protocol]
+    properties:
+      seed: {type: integer, minimum: 0}
+      trajectories:
+        type: object
+        additionalProperties:
+          type: object
+          propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
+          additionalProperties: {type: integer, minimum: 2}
+      databases:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, pattern: "^(full|[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+)$"}
+      floor:
+        type: object
+        additionalProperties: false
+        required: [margin_m, clearance_m]
+        properties:
+          margin_m: {$ref: "#/$defs/nonnegative"}
+          clearance_m: {$ref: "#/$defs/nonnegative"}
+      path:
+        type: object
+        additionalProperties: false
+        required: [step_min_m, step_max_m, max_turn_deg, lookahead_m, waypoint_clearance_m,
+                   waypoint_radius_m, patience]
+        properties:
+          step_min_m: {$ref: "#/$defs/positive"}
+          step_max_m: {$ref: "#/$defs/positive"}
+          max_turn_deg: {type: number, exclusiveMinimum: 0, maximum: 90}
+          lookahead_m: {$ref: "#/$defs/positive"}
+          waypoint_clearance_m: {$ref: "#/$defs/nonnegative"}
+          waypoint_radius_m: {$ref: "#/$defs/positive"}
+          patience: {type: integer, minimum: 1}
+      odometry:
+        type: object
+        additionalProperties: false
+        required: [translation_per_m, translation_floor_m, rotation_per_rad, rotation_per_m_deg,
+                   rotation_floor_deg]
+        properties:
+          translation_per_m: {$ref: "#/$defs/nonnegative"}
+          translation_floor_m: {$ref: "#/$defs/nonnegative"}
+          rotation_per_rad: {$ref: "#/$defs/nonnegative"}
+          rotation_per_m_deg: {$ref: "#/$defs/nonnegative"}
+          rotation_floor_deg: {$ref: "#/$defs/nonnegative"}
+      mcl:
+        type: object
+        additionalProperties: false
+        required: [particles, phi, hypotheses, jitter_m, jitter_deg, kde_bandwidth_m, kde_bandwidth_deg,
+                   kidnap_prior, estimate_radius_m, estimate_radius_deg, sigma_px, outlier_prob]
+        properties:
+          particles: {type: integer, minimum: 10, maximum: 100000}
+          phi: {type: number, minimum: 0, maximum: 1}
+          hypotheses: {type: integer, minimum: 0}
+          jitter_m: {$ref: "#/$defs/nonnegative"}
+          jitter_deg: {$ref: "#/$defs/nonnegative"}
+          kde_bandwidth_m: {$ref: "#/$defs/positive"}
+          kde_bandwidth_deg: {$ref: "#/$defs/positive"}
+          kidnap_prior: {type: number, exclusiveMinimum: 0, maximum: 1}
+          estimate_radius_m: {$ref: "#/$defs/positive"}
+          estimate_radius_deg: {$ref: "#/$defs/positive"}
+          sigma_px: {$ref: "#/$defs/positive"}
+          outlier_prob: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      ekf:
+        type: object
+        additionalProperties: false
+        required: [sigma_px, gate_chi2, measurements, init_sigma_m, init_sigma_deg]
+        properties:
+          sigma_px: {$ref: "#/$defs/positive"}
+          gate_chi2: {$ref: "#/$defs/positive"}
+          measurements: {type: integer, minimum: 1}
+          init_sigma_m: {$ref: "#/$defs/positive"}
+          init_sigma_deg: {$ref: "#/$defs/positive"}
+      protocol:
+        type: object
+        additionalProperties: false
+        required: [kidnap_fraction, kidnap_min_distance_m, kidnap_min_after, max_error_m, max_error_deg,
+                   stable_frames]
+        properties:
+          kidnap_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
+          kidnap_min_distance_m: {$ref: "#/$defs/nonnegative"}
+          kidnap_min_after: {type: integer, minimum: 1}
+          max_error_m: {$ref: "#/$defs/positive"}
+          max_error_deg: {$ref: "#/$defs/positive"}
+          stable_frames: {type: integer, minimum: 1}

@@ -2,12 +2,25 @@
 
 from pathlib import Path
 
+import pyarrow as pa
+
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.dataset import read_poses
+from landmarkdb.localize.queries import read_queries
 from landmarkdb.logs import log
 from landmarkdb.report import ReportData, build_report
 from landmarkdb.report.inputs import read_benchmarks, read_json
+
+
+def localization_inputs(inp):
+    """The query truth and the per-query tables of the localize stage, where it ran with truth."""
+    if "query_poses" not in inp.keys():
+        return {}
+    queries = read_queries(Path(inp.query_poses).parent)
+    truth = pa.table({"x": queries.truth_xy[:, 0], "y": queries.truth_xy[:, 1],
+                      "yaw_deg": queries.truth_yaw_deg, "protocol": queries.protocol})
+    return {"queries": truth, "localization": {Path(p).stem: read_parquet(p) for p in inp.localization}}
 
 
 def main(snakemake):
@@ -24,6 +37,7 @@ def main(snakemake):
         regions={Path(p).stem: read_parquet(p) for p in inp.regions},
         benchmarks=read_benchmarks(snakemake.params.benchmarks),
         connectivity=snakemake.params.connectivity,
+        **localization_inputs(inp),
     )
     report = build_report(data)
     report.write(out.html, out.figures)

@@ -31,6 +31,8 @@ class ReportData:
     filter_stats, visibility, visibility_filtered: the filter stage's input and outputs.
     regions:   setting name (``<algorithm>_k<k>_e<eps>``) -> regions/<setting>.parquet.
     benchmarks: benchmark file relative to data/<d>/benchmarks/ -> its ``s`` (wall seconds).
+    queries:   the query set's truth per query (x, y, yaw_deg, protocol; localize stage).
+    localization: per-query table name (localization/<name>.parquet) -> table.
     Any table may be None (a stage not run); its section then says so.
     """
 
@@ -45,6 +47,8 @@ class ReportData:
     regions: Mapping[str, pa.Table] = field(default_factory=dict)
     benchmarks: Mapping[str, float] = field(default_factory=dict)
     connectivity: int = 4
+    queries: pa.Table | None = None
+    localization: Mapping[str, pa.Table] = field(default_factory=dict)
 
     def grid(self) -> PoseGrid:
         u = unique_poses(self.poses)

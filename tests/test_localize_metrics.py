@@ -1,0 +1,74 @@
+"""Localization metrics: errors with heading wrap-around, recall with misses, medians, the aim."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from landmarkdb.localize.metrics import aim, online_savings, pose_errors, recall_key, summary
+
+
+def test_heading_error_wraps_around():
+    pos, yaw = pose_errors(np.array([[0.0, 0.0], [3.0, 4.0]]), np.array([359.0, 10.0]),
+                           np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([1.0, 200.0]))
+    assert pos.tolist() == [0.0, 5.0]
+    assert yaw == pytest.approx([2.0, 170.0])
+
+
+def test_a_query_without_estimate_is_a_miss_and_not_in_the_medians():
+    success = np.array([True, True, True, False])
+    pos = np.array([0.1, 0.4, 3.0, np.nan])
+    yaw = np.array([1.0, 4.0, 1.0, np.nan])
+    s = summary(success, pos, yaw, np.array([0.01, 0.02, 0.03, 0.5]), np.array([10, 20, 30, 0]))
+    assert s[recall_key(0.25, 2.0)] == 0.25
+    assert s[recall_key(0.5, 5.0)] == 0.5
+    assert s[recall_key(5.0, 10.0)] == 0.75
+    assert s["failure_rate"] == 0.25
+    assert s["median_position_error_m"] == pytest.approx(0.4)
+    assert s["median_heading_error_deg"] == pytest.approx(1.0)
+    assert s["time_median_s"] == pytest.approx(0.025)
+    assert s["time_p95_s"] == pytest.approx(np.percentile([0.01, 0.02, 0.03, 0.5], 95))
+
+
+def test_without_truth_only_failures_and_times():
+    s = summary(np.array([True, False]), None, None, np.array([0.1, 0.2]), np.array([5, 1]))
+    assert s["failure_rate"] == 0.5 and recall_key(0.5, 5.0) not in s
+
+
+def test_region_hits_count_over_all_queries():
+    s = summary(np.array([True, True, False]), None, None, np.zeros(3), np.zeros(3),
+                np.array([True, False, None], dtype=object))
+    assert s["region_contains_nearest_pose"] == pytest.approx(1 / 3)
+
+
+def methods(recalls: dict[str, tuple[int, float]]) -> dict:
+    key = recall_key(0.5, 5.0)
+    return {n: {"database": {"landmarks": lm}, "rig": {key: r}} for n, (lm, r) in recalls.items()}
+
+
+def test_aim_picks_the_best_small_region_database_and_compares_its_baselines():
+    m = methods({"full": (1000, 0.9), "regions_A_k4_e0": (200, 0.95), "regions_A_k6_e0": (90, 0.88),
+                 "regions_A_k8_e0": (50, 0.7), "kcover_A_k6_e0": (90, 0.8), "random_A_k6_e0": (90, 0.5),
+                 "ilp_A_k6_e0": (90, 0.87)})
+    a = aim(m)
+    assert a["best"] == "regions_A_k6_e0"  # k4 is larger than full / 10
+    assert a["smaller_by_factor"] and a["met_recall"] and a["beats_baselines"]
+    assert a["recall_share_of_full"] == pytest.approx(0.88 / 0.9)
+    m["ilp_A_k6_e0"]["rig"][recall_key(0.5, 5.0)] = 0.89
+    assert not aim(m)["beats_baselines"]
+
+
+def test_aim_without_a_small_enough_database_says_so():
+    a = aim(methods({"full": (100, 0.9), "regions_A_k4_e0": (50, 0.9)}))
+    assert a["best"] == "regions_A_k4_e0" and not a["smaller_by_factor"]
+
+
+def test_online_savings_are_ratios_of_totals():
+    kid = {"descriptors_searched": np.array([100, 100]), "matches": np.array([10, 10]),
+           "seconds": np.array([1.0, 1.0]), "success": np.array([True, False])}
+    onl = {"descriptors_searched": np.array([20, 100]), "matches": np.array([4, 10]),
+           "seconds": np.array([0.5, 1.0]), "success": np.array([True, True])}
+    s = online_savings(kid, onl)
+    assert s["descriptors_searched_ratio"] == pytest.approx(0.6)
+    assert s["matches_ratio"] == pytest.approx(0.7) and s["time_ratio"] == pytest.approx(0.75)
+    assert s["success_kidnapped"] == 0.5 and s["success_online"] == 1.0

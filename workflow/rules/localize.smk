@@ -1,0 +1,212 @@
+# Stage "localize" (issue 13): queries that never entered the database, their SIFT features, 3-D
+# landmarks from the fitted poses, and every localizer on every database; metrics and report
+# section. A preset renders its query set; a user's dataset is localized when it brings
+# data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
+
+LOC = config["localize"]
+
+
+def has_queries(dataset):
+    """A preset, or a user's dataset with a queries/images folder."""
+    return is_preset(dataset) or Path(f"data/{dataset}/queries/images").is_dir()
+
+
+def localization_outputs(dataset):
+    """Every per-query table of the localize stage (none without queries)."""
+    if not has_queries(dataset):
+        return []
+    root = f"data/{dataset}/localization"
+    methods = ["full", "nearest"] + [f"{m}_{s}" for s in REGION_SETTINGS
+                                     for m in ("regions", "online", "kcover", "random", "ilp")]
+    return [f"{root}/{m}.parquet" for m in methods]
+
+
+def localize_metric_fragments(dataset):
+    """The localize stage's metrics fragments (merged into metrics.json by rule metrics)."""
+    root = f"data/{dataset}/metrics"
+    names = ["points"] + (["points_truth"] if is_preset(dataset) else [])
+    names += ["localization"] if has_queries(dataset) else []
+    return [f"{root}/{n}.json" for n in names]
+
+
+def query_inputs(wildcards):
+    """The query set's files: poses.csv only where it exists (a user's may lack the truth)."""
+    root = f"data/{wildcards.dataset}/queries"
+    inputs = {"images": f"{root}/images", "query_camera": f"{root}/camera.yaml",
+              "query_features": f"{root}/features.parquet"}
+    if is_preset(wildcards.dataset) or Path(f"{root}/poses.csv").exists():
+        inputs["query_poses"] = f"{root}/poses.csv"
+    return inputs
+
+
+rule render_queries:
+    output:
+        images=directory("data/{dataset}/queries/images"),
+        poses="data/{dataset}/queries/poses.csv",
+        camera="data/{dataset}/queries/camera.yaml",
+        cameras="data/{dataset}/queries/gt/cameras.parquet",
+    wildcard_constraints:
+        dataset="|".join(re.escape(p) for p in PRESETS) or "^$",
+    params:
+        preset=lambda w: PRESETS[w.dataset],
+        queries=LOC["queries"],
+    threads: workflow.cores
+    log:
+        "data/{dataset}/logs/localize/render_queries.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/render_queries.tsv"
+    script:
+        "../scripts/localize_queries.py"
+
+
+rule query_features:
+    input:
+        images="data/{dataset}/queries/images",
+        camera="data/{dataset}/queries/camera.yaml",
+    output:
+        "data/{dataset}/queries/features.parquet",
+    params:
+        sift=config["features"]["sift"],
+    log:
+        "data/{dataset}/logs/localize/query_features.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/query_features.tsv"
+    script:
+        "../scripts/localize_query_features.py"
+
+
+rule points:
+    input:
+        classes="data/{dataset}/classes.parquet",
+        features="data/{dataset}/features.parquet",
+        fitted="data/{dataset}/poses.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+    output:
+        points="data/{dataset}/points.parquet",
+        metrics="data/{dataset}/metrics/points.json",
+    params:
+        points=LOC["points"],
+        snap=pose_snap,
+    log:
+        "data/{dataset}/logs/localize/points.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/points.tsv"
+    script:
+        "../scripts/localize_points.py"
+
+
+rule points_truth:
+    input:
+        classes="data/{dataset}/classes.parquet",
+        features="data/{dataset}/features.parquet",
+        fitted="data/{dataset}/poses.parquet",
+        poses="data/{dataset}/poses.csv",
+        camera="data/{dataset}/camera.yaml",
+        scene="data/{dataset}/gt/scene.json",
+        cameras="data/{dataset}/gt/cameras.parquet",
+    output:
+        metrics="data/{dataset}/metrics/points_truth.json",
+    wildcard_constraints:
+        dataset="|".join(re.escape(p) for p in PRESETS) or "^$",
+    params:
+        points=LOC["points"],
+        eps=config["classes"]["eps"],
+        connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
+        truth=config["classes"]["truth"],
+    log:
+        "data/{dataset}/logs/localize/points_truth.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/points_truth.tsv"
+    script:
+        "../scripts/localize_points_truth.py"
+
+
+rule localize_members:
+    input:
+        classes="data/{dataset}/classes.parquet",
+        features="data/{dataset}/features.parquet",
+    output:
+        "data/{dataset}/localization/members.parquet",
+    log:
+        "data/{dataset}/logs/localize/members.log",
+    script:
+        "../scripts/localize_members.py"
+
+
+def localize_inputs(wildcards):
+    root = f"data/{wildcards.dataset}"
+    return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
+            "points": f"{root}/points.parquet", "fitted": f"{root}/poses.parquet",
+            "poses": f"{root}/poses.csv"}
+
+
+rule localize_full:
+    input:
+        unpack(localize_inputs),
+    output:
+        full="data/{dataset}/localization/full.parquet",
+        nearest="data/{dataset}/localization/nearest.parquet",
+    params:
+        localize=LOC,
+        snap=pose_snap,
+        queries=lambda w: f"data/{w.dataset}/queries",
+    log:
+        "data/{dataset}/logs/localize/full.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/full.tsv"
+    script:
+        "../scripts/localize_run.py"
+
+
+rule localize_setting:
+    input:
+        unpack(localize_inputs),
+        landmarks="data/{dataset}/landmarks/{setting}.parquet",
+        regions="data/{dataset}/regions/{setting}.parquet",
+    output:
+        regions="data/{dataset}/localization/regions_{setting}.parquet",
+        online="data/{dataset}/localization/online_{setting}.parquet",
+        kcover="data/{dataset}/localization/kcover_{setting}.parquet",
+        random="data/{dataset}/localization/random_{setting}.parquet",
+        ilp="data/{dataset}/localization/ilp_{setting}.parquet",
+    wildcard_constraints:
+        setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+",
+    params:
+        localize=LOC,
+        snap=pose_snap,
+        queries=lambda w: f"data/{w.dataset}/queries",
+    log:
+        "data/{dataset}/logs/localize/{setting}.log",
+    benchmark:
+        "data/{dataset}/benchmarks/localize/{setting}.tsv"
+    script:
+        "../scripts/localize_run.py"
+
+
+rule localize_metrics:
+    input:
+        unpack(query_inputs),
+        tables=lambda w: localization_outputs(w.dataset),
+        poses="data/{dataset}/poses.csv",
+    output:
+        metrics="data/{dataset}/metrics/localization.json",
+    params:
+        snap=pose_snap,
+        queries=lambda w: f"data/{w.dataset}/queries",
+    log:
+        "data/{dataset}/logs/localize/metrics.log",
+    script:
+        "../scripts/localize_metrics.py"
+
+
+def localize_report_inputs(dataset):
+    """Inputs of rule report_html from this stage: the per-query tables and the query truth."""
+    if not has_queries(dataset):
+        return {}
+    inputs = {"localization": localization_outputs(dataset)}
+    poses = f"data/{dataset}/queries/poses.csv"
+    if is_preset(dataset) or Path(poses).exists():
+        inputs["query_poses"] = poses
+    return inputs

@@ -1,0 +1,173 @@
+"""Tracking filters on synthetic landmark maps (issue 16): geometry, paths, odometry, sigma-MCL,
+EKF, kidnapping, scoring. Fast: a few hundred points, tens of frames."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from landmarkdb.camera import Camera
+from landmarkdb.render import project as render_project
+from landmarkdb.tracking import (EKFParams, FrameScores, FreeFloor, MCLParams, Observation,
+                                 OdometryNoise, PathParams, ProtocolParams, Rig, compose, errors,
+                                 kidnap_sequence, noisy_odometry, project, random_path, relative,
+                                 summarize, systematic_resample)
+from landmarkdb.tracking.protocol import settled_at
+from landmarkdb.tracking.run import FrameMatches, run_dead_reckoning, run_ekf, run_mcl
+
+CAMERA = Camera.from_hfov(320, 240, 60.0)
+RIG = Rig(CAMERA, 1.0, (0.0, 90.0, 180.0, 270.0))
+ROOM = (6.0, 4.0)
+
+
+def wall_points(rng, n=240):
+    """Points on the four walls of a 6 m x 4 m room, 0.2..2.4 m high."""
+    pts = rng.uniform([0, 0, 0.2], [*ROOM, 2.4], (n, 3))
+    wall = rng.integers(0, 4, n)
+    pts[wall == 0, 0], pts[wall == 1, 0] = 0.0, ROOM[0]
+    pts[wall == 2, 1], pts[wall == 3, 1] = 0.0, ROOM[1]
+    return pts
+
+
+def observe(pose, points, rng, noise_px=1.0, outliers=0.0):
+    """Every visible point at its projected pixel plus noise; a share replaced by random pixels."""
+    parts = []
+    for c in range(len(RIG.offsets_deg)):
+        uv, depth = project(RIG, pose[None], np.full(len(points), c), points)
+        uv, depth = uv[0], depth[0]
+        idx = np.flatnonzero((depth > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < CAMERA.width)
+                             & (uv[:, 1] >= 0) & (uv[:, 1] < CAMERA.height))
+        pix = uv[idx] + rng.normal(0, noise_px, (len(idx), 2))
+        bad = rng.random(len(idx)) < outliers
+        pix[bad] = rng.uniform([0, 0], [CAMERA.width, CAMERA.height], (int(bad.sum()), 2))
+        parts.append(Observation(np.full(len(idx), c), pix, points[idx], idx))
+    return Observation.concat(parts)
+
+
+@pytest.fixture(scope="module")
+def world():
+    rng = np.random.default_rng(0)
+    points = wall_points(rng)
+    floor = FreeFloor.from_boxes((0.5, 0.5, 5.5, 3.5), [[2.5, 1.6, 3.2, 2.2, 1.0]], 0.3)
+    path = random_path(floor, PathParams(frames=80), rng)
+    noise = OdometryNoise()
+    odometry = noisy_odometry(path, noise, rng)
+    data = FrameMatches([observe(p, points, rng, outliers=0.2) for p in path], np.zeros((len(path), 4)))
+    return floor, path, noise, odometry, data
+
+
+def test_projection_matches_the_renderers_camera_convention():
+    rng = np.random.default_rng(1)
+    points = wall_points(rng, 50)
+    pose = np.array([2.0, 1.5, 0.7])
+    for cam in range(4):
+        R, t = RIG.cam_from_world(pose, cam)
+        uv_ref, z_ref = render_project(CAMERA, R, t, points)
+        uv, z = project(RIG, pose[None], np.full(len(points), cam), points)
+        ahead = z_ref > 0
+        np.testing.assert_allclose(uv[0][ahead], uv_ref[ahead], atol=1e-6)
+        np.testing.assert_allclose(z[0], z_ref, atol=1e-9)
+
+
+def test_compose_and_relative_are_inverse():
+    rng = np.random.default_rng(2)
+    a = rng.uniform(-3, 3, (20, 3))
+    b = rng.uniform(-3, 3, (20, 3))
+    b[:, 2] = (b[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(compose(a, relative(a, b)), b, atol=1e-12)
+
+
+def test_random_path_is_smooth_and_stays_on_the_free_floor(world):
+    floor, path, *_ = world
+    params = PathParams(frames=300)
+    long_path = random_path(floor, params, np.random.default_rng(5))
+    for p in (path, long_path):
+        assert floor.is_free(p[:, :2]).all()
+        inc = relative(p[:-1], p[1:])
+        step = np.hypot(inc[:, 0], inc[:, 1])
+        moving = step > 0
+        assert moving.mean() > 0.97  # only cornered frames turn on the spot
+        assert step[moving].min() >= params.step_min_m - 1e-9 and step.max() <= params.step_max_m + 1e-9
+        assert np.degrees(np.abs(inc[:, 2])).max() <= params.max_turn_deg + 1e-9
+    again = random_path(floor, params, np.random.default_rng(5))
+    np.testing.assert_array_equal(again, long_path)
+
+
+def test_odometry_errors_follow_the_noise_model():
+    noise = OdometryNoise()
+    inc = np.array([0.15, 0.0, np.radians(5.0)])
+    draws = noise.sample(inc, np.random.default_rng(3), size=20000) - inc
+    np.testing.assert_allclose(draws.std(axis=0), noise.std(inc), rtol=0.03)
+    assert np.abs(draws.mean(axis=0)).max() < 3 * noise.std(inc).max() / np.sqrt(20000) * 3
+
+
+def test_systematic_resampling_keeps_proportions():
+    w = np.array([0.5, 0.25, 0.125, 0.125])
+    idx = systematic_resample(w, 80, np.random.default_rng(4))
+    np.testing.assert_array_equal(np.bincount(idx, minlength=4), [40, 20, 10, 10])
+
+
+def test_mcl_converges_from_an_unknown_start_and_recovers_from_kidnapping(world):
+    floor, path, noise, odometry, data = world
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20,
+                              stable_frames=5)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    assert seq.kidnapped_at == 40
+    track = run_mcl(seq, data, np.arange(4), RIG, floor, noise, MCLParams(particles=150), 50,
+                    np.random.default_rng(7))
+    pos, yaw = errors(track.estimate, seq.truth)
+    result = summarize([FrameScores(pos, yaw, track.seconds, track.matches, seq.kidnapped_at)], protocol)
+    assert result["frames_to_converge"][0] is not None and result["frames_to_converge"][0] <= 5
+    assert result["frames_to_recover"][0] is not None and result["frames_to_recover"][0] <= 5
+    assert result["position_error_median_m"] < 0.05 and result["heading_error_median_deg"] < 1.0
+
+
+def test_mcl_without_the_dual_proposal_does_not_recover(world):
+    """phi = 1 is plain MCL: the particles stay where the robot was (the reason for the mixture)."""
+    floor, path, noise, odometry, data = world
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20,
+                              stable_frames=5)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    rng = np.random.default_rng(8)
+    track = run_mcl(seq, data, np.arange(4), RIG, floor, noise, MCLParams(particles=150, phi=1.0), 50, rng)
+    pos, _ = errors(track.estimate, seq.truth)
+    assert np.median(pos[seq.kidnapped_at:seq.kidnapped_at + 10]) > 0.5
+
+
+@pytest.mark.parametrize("measurements", [3, 0])
+def test_ekf_tracks_and_is_lost_after_kidnapping(world, measurements):
+    floor, path, noise, odometry, data = world
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    track = run_ekf(seq, data, np.arange(4), RIG, noise, EKFParams(measurements=measurements), 50,
+                    MCLParams().likelihood, np.random.default_rng(9))
+    pos, yaw = errors(track.estimate, seq.truth)
+    k = seq.kidnapped_at
+    assert np.nanmax(pos[:k]) < 0.1 and np.nanmax(yaw[:k]) < 2.0
+    if measurements:
+        assert track.used[1:k].max() <= measurements
+    assert pos[k] > 1.0 and track.used[k] == 0  # every measurement is gated out: dead reckoning
+
+
+def test_dead_reckoning_drifts_from_the_true_start(world):
+    _, path, _, odometry, _ = world
+    seq = kidnap_sequence(path, odometry, ProtocolParams(kidnap_fraction=0.0), np.random.default_rng(0))
+    pos, _ = errors(run_dead_reckoning(seq).estimate, seq.truth)
+    assert pos[0] == 0 and 0 < pos[-1]
+
+
+def test_kidnapping_splices_a_distant_frame_and_keeps_the_reported_step(world):
+    _, path, _, odometry, _ = world
+    params = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20)
+    seq = kidnap_sequence(path, odometry, params, np.random.default_rng(10))
+    k, j = seq.kidnapped_at, seq.frames[seq.kidnapped_at]
+    assert np.hypot(*(path[j, :2] - path[k - 1, :2])) >= 1.5
+    np.testing.assert_array_equal(seq.odometry[k], odometry[k - 1])  # the step it would have made
+    np.testing.assert_array_equal(seq.frames[k:], np.arange(j, len(path)))
+
+
+def test_settling_needs_a_stable_run_of_frames():
+    within = np.array([0, 1, 0, 1, 1, 1, 0, 1, 1], bool)
+    assert settled_at(within, 0, 9, 3) == 3
+    assert settled_at(within, 6, 9, 3) == 7  # the segment ends after two: enough
+    assert settled_at(np.zeros(5, bool), 0, 5, 2) is None

@@ -1,0 +1,124 @@
+"""Run every tracker over a sequence and collect per-frame results (pure: arrays in, arrays out).
+
+Matching is done once per recorded frame (:func:`.frames.observe`) and timed; each tracker's time
+per frame is its own time plus that frame's matching time (for the forward camera, the forward
+image's matching only), so "seconds" always includes matching and never SIFT.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import ekf as ekf_mod
+from ..camera import Camera
+from ..localize import LandmarkDatabase, LocalizeParams, Query, localize_full, localize_regions
+from .floor import FreeFloor
+from .frames import pair_hypotheses
+from .geometry import Rig
+from .mcl import MCL, MCLParams
+from .motion import OdometryNoise, dead_reckoning
+from .observation import LikelihoodParams, Observation, log_likelihood
+from .protocol import Sequence
+
+
+@dataclass(frozen=True)
+class FrameMatches:
+    """Per recorded frame: its observation and the matching time of each rig camera's image."""
+
+    observations: list[Observation]
+    match_seconds: np.ndarray  # (frames, cameras)
+
+    def view(self, frame: int, cams: np.ndarray) -> tuple[Observation, float]:
+        """The frame's matches seen by rig cameras ``cams``, and their matching time."""
+        obs = self.observations[frame]
+        return obs.subset(np.isin(obs.cams, cams)), float(self.match_seconds[frame, cams].sum())
+
+
+@dataclass
+class Track:
+    """Per sequence frame: estimate (NaN: none), seconds, matches used, measurements used."""
+
+    estimate: np.ndarray
+    seconds: np.ndarray
+    matches: np.ndarray
+    used: np.ndarray
+
+
+def _track(n: int) -> Track:
+    return Track(np.full((n, 3), np.nan), np.zeros(n), np.zeros(n, int), np.zeros(n, int))
+
+
+def run_mcl(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, floor: FreeFloor,
+            noise: OdometryNoise, params: MCLParams, hypotheses: int, rng: np.random.Generator) -> Track:
+    """sigma-MCL from an unknown start (particles uniform over the free floor)."""
+    out = _track(len(seq.frames))
+    mcl = MCL(rig, floor, noise, params, lambda obs, r: pair_hypotheses(rig, obs, hypotheses, r), rng)
+    for t, f in enumerate(seq.frames):
+        obs, t_match = data.view(f, cams)
+        start = time.perf_counter()
+        out.estimate[t] = mcl.step(None if t == 0 else seq.odometry[t], obs)
+        out.seconds[t] = time.perf_counter() - start + t_match
+        out.matches[t] = out.used[t] = len(obs)
+    return out
+
+
+def run_ekf(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, noise: OdometryNoise,
+            params: ekf_mod.EKFParams, hypotheses: int, likelihood: LikelihoodParams,
+            rng: np.random.Generator) -> Track:
+    """EKF with a known map; it starts at the first frame whose pair hypotheses give a pose (the
+    most likely hypothesis under the robust likelihood) and is never re-initialised."""
+    out = _track(len(seq.frames))
+    mean = cov = None
+    for t, f in enumerate(seq.frames):
+        obs, t_match = data.view(f, cams)
+        start = time.perf_counter()
+        used = 0
+        if mean is not None:
+            mean, cov = ekf_mod.predict(mean, cov, seq.odometry[t], noise)
+            mean, cov, used = ekf_mod.update(rig, mean, cov, obs, params)
+        else:
+            hyp = pair_hypotheses(rig, obs, hypotheses, rng)
+            if len(hyp):
+                mean = hyp[np.argmax(log_likelihood(rig, hyp, obs, likelihood))]
+                cov = ekf_mod.initial_covariance(params)
+                mean, cov, used = ekf_mod.update(rig, mean, cov, obs, params)
+        out.seconds[t] = time.perf_counter() - start + t_match
+        out.matches[t], out.used[t] = len(obs), used
+        if mean is not None:
+            out.estimate[t] = mean
+    return out
+
+
+def run_dead_reckoning(seq: Sequence) -> Track:
+    """Odometry only, from the true start pose (dead reckoning cannot find an unknown start)."""
+    out = _track(len(seq.frames))
+    start = time.perf_counter()
+    out.estimate[:] = dead_reckoning(seq.truth[0], seq.odometry[1:])
+    out.seconds[:] = (time.perf_counter() - start) / len(seq.frames)
+    return out
+
+
+def run_single_frame(seq: Sequence, frames: list[Query], cams: np.ndarray, db: LandmarkDatabase,
+                     camera: Camera, height: float, params: LocalizeParams, seed: int) -> Track:
+    """The localize stage's single-frame localizer on every frame, no filter: the region database
+    in its on-line mode (the previous frame's region and its neighbours first), the full database
+    with all its descriptors. A frame without a pose has no estimate."""
+    out = _track(len(seq.frames))
+    region = None
+    for t, f in enumerate(seq.frames):
+        q = frames[f]
+        query = Query(tuple(q.keypoints[c] for c in cams), tuple(q.descriptors[c] for c in cams),
+                      tuple(q.yaw_offsets_deg[c] for c in cams))
+        rng = np.random.default_rng([seed, 3, t])
+        if db.regions is not None:
+            est = localize_regions(db, query, camera, height, params, rng, prior_region=region)
+            region = est.region if est.success else None
+        else:
+            est = localize_full(db, query, camera, height, params, rng)
+        out.seconds[t], out.matches[t], out.used[t] = est.seconds, est.n_matches, est.n_inliers
+        if est.success:
+            out.estimate[t] = [est.x, est.y, np.radians(est.yaw_deg)]
+    return out

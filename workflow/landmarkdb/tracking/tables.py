@@ -1,0 +1,40 @@
+"""Parquet rows of ``data/<d>/tracking/<method>_<trajectory>.parquet`` (one row per sequence frame)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyarrow as pa
+
+from .protocol import ProtocolParams, Sequence, errors
+from .run import Track
+
+TRACK_SCHEMA = pa.schema([
+    ("frame", pa.int32()),              # sequence frame (0 = the start)
+    ("recorded_frame", pa.int32()),     # frame of the recording it shows (the kidnapping jumps)
+    ("after_kidnap", pa.bool_()),       # the frame comes after the kidnapping
+    ("true_x", pa.float64()), ("true_y", pa.float64()), ("true_yaw_deg", pa.float64()),
+    ("x", pa.float64()), ("y", pa.float64()), ("yaw_deg", pa.float64()),  # estimate; NaN: none
+    ("position_error_m", pa.float64()),
+    ("heading_error_deg", pa.float64()),
+    ("within", pa.bool_()),             # within (max_error_m, max_error_deg)
+    ("matches", pa.int32()),            # 2D-3D matches of the frame (single-frame: of its search)
+    ("used", pa.int32()),               # measurements used (EKF), inliers (single-frame), matches (MCL)
+    ("seconds", pa.float64()),          # tracker time plus matching, without SIFT
+])
+
+
+def track_table(seq: Sequence, track: Track, params: ProtocolParams) -> pa.Table:
+    pos, yaw = errors(track.estimate, seq.truth)
+    n = len(seq.frames)
+    within = (pos <= params.max_error_m) & (yaw <= params.max_error_deg)
+    after = np.arange(n) >= (seq.kidnapped_at if seq.kidnapped_at is not None else n)
+    cols = {
+        "frame": np.arange(n, dtype=np.int32), "recorded_frame": seq.frames.astype(np.int32),
+        "after_kidnap": after,
+        "true_x": seq.truth[:, 0], "true_y": seq.truth[:, 1], "true_yaw_deg": np.degrees(seq.truth[:, 2]),
+        "x": track.estimate[:, 0], "y": track.estimate[:, 1], "yaw_deg": np.degrees(track.estimate[:, 2]),
+        "position_error_m": pos, "heading_error_deg": yaw, "within": within,
+        "matches": track.matches.astype(np.int32), "used": track.used.astype(np.int32),
+        "seconds": track.seconds,
+    }
+    return pa.table(cols, schema=TRACK_SCHEMA)

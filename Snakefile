@@ -16,6 +16,7 @@ include: "workflow/rules/poses.smk"
 include: "workflow/rules/filter.smk"
 include: "workflow/rules/regions.smk"
 include: "workflow/rules/localize.smk"
+include: "workflow/rules/tracking.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/simulate.smk"
 
@@ -33,6 +34,7 @@ rule all:
         filtered=f"data/{DATASET}/visibility_filtered.parquet",
         regions=region_outputs(DATASET),
         localization=localization_outputs(DATASET),
+        tracking=tracking_outputs(DATASET),
         metrics=f"reports/{DATASET}/metrics.json",
         report=f"reports/{DATASET}/index.html",
 
@@ -87,6 +89,13 @@ rule localize:
         f"data/{DATASET}/points.parquet",
         localization_outputs(DATASET),
         localize_metric_fragments(DATASET),
+
+
+rule tracking:
+    localrule: True
+    input:
+        tracking_outputs(DATASET),
+        tracking_metric_fragments(DATASET),
 
 
 rule report:

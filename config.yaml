@@ -345,13 +345,13 @@ localize:
 # camera alone; data/<d>/tracking/<method>_<trajectory>.parquet, metrics.json section "tracking".
 tracking:
   seed: 5                     # seeds paths, odometry noise, rendering jitter and every filter
-  trajectories:               # per preset: trajectory name -> frames
-    room: {walk-a: 300, walk-b: 300, walk-c: 300}
-    room-tiny: {walk-a: 40}
+  trajectories:               # per preset: free-floor margin around the sampling area (m) and paths (name: frames)
+    room: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}
+    room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}
   databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)
   floor:                      # free floor of paths, unknown starts and kidnappings: the sampling area
-    margin_m: 0.0             # ... (grid bounding box) grown by this margin (m), inside the room,
-    clearance_m: 0.3          # ... farther than this from every box footprint (m)
+    margin_m: 0.5             # ... (grid bounding box) grown by this margin (m; a preset's own above),
+    clearance_m: 0.3          # ... inside the room and farther than this from walls and boxes (m)
   path:                       # smooth random paths (landmarkdb.tracking.trajectory)
     step_min_m: 0.10          # shortest step per frame (m; sharp turns)
     step_max_m: 0.20          # longest step per frame (m; straight stretches)
@@ -369,7 +369,8 @@ tracking:
   mcl:                        # sigma-MCL (landmarkdb.tracking.mcl)
     particles: 300            # particles (seed 001: 100-500)
     phi: 0.8                  # share of the motion proposal; the rest from the dual proposal (seed 001: 0.8)
-    hypotheses: 100           # random match pairs solved for a pose per frame (seed 001: K ~ 100 subsets)
+    hypotheses: 50            # random match pairs solved for a pose per frame (seed 001: K ~ 100 subsets;
+                              # 50 halves the cost, ~0.5 ms per pair, and still draws several all-inlier pairs)
     jitter_m: 0.03            # dual-proposal particles: position jitter around their hypothesis (m)
     jitter_deg: 1.5           # ... and heading jitter (deg)
     kde_bandwidth_m: 0.25     # kernel density of the predicted belief: position bandwidth (m)

@@ -171,3 +171,28 @@ def test_settling_needs_a_stable_run_of_frames():
     assert settled_at(within, 0, 9, 3) == 3
     assert settled_at(within, 6, 9, 3) == 7  # the segment ends after two: enough
     assert settled_at(np.zeros(5, bool), 0, 5, 2) is None
+
+
+def test_recording_round_trip_and_bad_input(tmp_path, world):
+    from landmarkdb.errors import InputError
+    from landmarkdb.tracking.recording import (frames_csv, image_name, images_csv, read_recording,
+                                               render_plan, rig_yaml)
+
+    _, path, _, odometry, _ = world
+    images, _ = render_plan(path[:5], [0.0, 180.0], 1.0, {"position_m": 0.0, "yaw_deg": 0.0, "tilt_deg": 0.0},
+                            0.0, np.random.default_rng(0))
+    (tmp_path / "images").mkdir()
+    for name in images.column("image").to_pylist():
+        (tmp_path / "images" / name).write_bytes(b"")
+    (tmp_path / "frames.csv").write_text(frames_csv(path[:5], odometry[:4]))
+    (tmp_path / "images.csv").write_text(images_csv(images))
+    (tmp_path / "rig.yaml").write_text(rig_yaml(1.0, [0.0, 180.0]))
+    rec = read_recording(tmp_path)
+    np.testing.assert_allclose(rec.truth, path[:5], atol=1e-12)
+    np.testing.assert_allclose(rec.odometry, odometry[:4], atol=1e-12)
+    assert rec.offsets_deg == (0.0, 180.0) and image_name(0, 1) in rec.images.column("image").to_pylist()
+    text = (tmp_path / "frames.csv").read_text().splitlines()
+    text[3] = text[3].replace(text[3].split(",")[4], "fast")
+    (tmp_path / "frames.csv").write_text("\n".join(text) + "\n")
+    with pytest.raises(InputError, match="frames.csv: line 4: column 'odo_dx' must be a number"):
+        read_recording(tmp_path)

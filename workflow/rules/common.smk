@@ -65,7 +65,8 @@ def metric_fragments(dataset):
     if is_preset(dataset):
         names.insert(1, "classes_truth")
     names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
-    return [f"data/{dataset}/metrics/{name}.json" for name in names] + localize_metric_fragments(dataset)
+    return ([f"data/{dataset}/metrics/{name}.json" for name in names] + localize_metric_fragments(dataset)
+            + tracking_metric_fragments(dataset))
 
 
 # The report page (rule report_html): its figure files, wrapped for `snakemake --report`, and inputs.
@@ -78,6 +79,8 @@ REPORT_FIGURES = {  # figure name -> (caption file under workflow/report/, repor
     "stage_times": ("stage_times.rst", "6 Stage times"),
     "localization_recall": ("localization_recall.rst", "5b Localization"),
     "localization_failures": ("localization_failures.rst", "5b Localization"),
+    "tracking_errors": ("tracking_errors.rst", "5c Tracking"),
+    "tracking_paths": ("tracking_paths.rst", "5c Tracking"),
 }
 
 
@@ -106,6 +109,7 @@ def report_html_inputs(wildcards):
         "filter_stats": f"{root}/filter_stats.parquet",
         "regions": [f"{root}/regions/{s}.parquet" for s in REGION_SETTINGS],
         **localize_report_inputs(wildcards.dataset),
+        "tracking": tracking_outputs(wildcards.dataset),
     }
 
 

@@ -377,8 +377,14 @@ properties:
         type: object
         additionalProperties:
           type: object
-          propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
-          additionalProperties: {type: integer, minimum: 2}
+          additionalProperties: false
+          required: [margin_m, frames]
+          properties:
+            margin_m: {$ref: "#/$defs/nonnegative"}
+            frames:
+              type: object
+              propertyNames: {pattern: "^[A-Za-z0-9-]+$"}
+              additionalProperties: {type: integer, minimum: 2}
       databases:
         type: array
         minItems: 1

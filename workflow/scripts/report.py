@@ -38,6 +38,7 @@ def main(snakemake):
         benchmarks=read_benchmarks(snakemake.params.benchmarks),
         connectivity=snakemake.params.connectivity,
         **localization_inputs(inp),
+        tracking={Path(p).stem: read_parquet(p) for p in (inp.tracking if "tracking" in inp.keys() else [])},
     )
     report = build_report(data)
     report.write(out.html, out.figures)

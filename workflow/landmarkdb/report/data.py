@@ -33,6 +33,7 @@ class ReportData:
     benchmarks: benchmark file relative to data/<d>/benchmarks/ -> its ``s`` (wall seconds).
     queries:   the query set's truth per query (x, y, yaw_deg, protocol; localize stage).
     localization: per-query table name (localization/<name>.parquet) -> table.
+    tracking:  per-frame table name (tracking/<method>_<trajectory>.parquet) -> table.
     Any table may be None (a stage not run); its section then says so.
     """
 
@@ -49,6 +50,7 @@ class ReportData:
     connectivity: int = 4
     queries: pa.Table | None = None
     localization: Mapping[str, pa.Table] = field(default_factory=dict)
+    tracking: Mapping[str, pa.Table] = field(default_factory=dict)
 
     def grid(self) -> PoseGrid:
         u = unique_poses(self.poses)

@@ -2,7 +2,9 @@
 
 Matching is done once per recorded frame (:func:`.frames.observe`) and timed; each tracker's time
 per frame is its own time plus that frame's matching time (for the forward camera, the forward
-image's matching only), so "seconds" always includes matching and never SIFT.
+image's matching only), so "seconds" always includes matching and never SIFT. Times are CPU
+seconds of the process (``time.process_time``): on a shared machine wall time measures the
+neighbours; the stage runs its trackers on one thread, so CPU time is time on one core.
 """
 
 from __future__ import annotations
@@ -58,9 +60,9 @@ def run_mcl(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, floor
     mcl = MCL(rig, floor, noise, params, lambda obs, r: pair_hypotheses(rig, obs, hypotheses, r), rng)
     for t, f in enumerate(seq.frames):
         obs, t_match = data.view(f, cams)
-        start = time.perf_counter()
+        start = time.process_time()
         out.estimate[t] = mcl.step(None if t == 0 else seq.odometry[t], obs)
-        out.seconds[t] = time.perf_counter() - start + t_match
+        out.seconds[t] = time.process_time() - start + t_match
         out.matches[t] = out.used[t] = len(obs)
     return out
 
@@ -74,7 +76,7 @@ def run_ekf(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, noise
     mean = cov = None
     for t, f in enumerate(seq.frames):
         obs, t_match = data.view(f, cams)
-        start = time.perf_counter()
+        start = time.process_time()
         used = 0
         if mean is not None:
             mean, cov = ekf_mod.predict(mean, cov, seq.odometry[t], noise)
@@ -85,7 +87,7 @@ def run_ekf(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, noise
                 mean = hyp[np.argmax(log_likelihood(rig, hyp, obs, likelihood))]
                 cov = ekf_mod.initial_covariance(params)
                 mean, cov, used = ekf_mod.update(rig, mean, cov, obs, params)
-        out.seconds[t] = time.perf_counter() - start + t_match
+        out.seconds[t] = time.process_time() - start + t_match
         out.matches[t], out.used[t] = len(obs), used
         if mean is not None:
             out.estimate[t] = mean
@@ -95,9 +97,9 @@ def run_ekf(seq: Sequence, data: FrameMatches, cams: np.ndarray, rig: Rig, noise
 def run_dead_reckoning(seq: Sequence) -> Track:
     """Odometry only, from the true start pose (dead reckoning cannot find an unknown start)."""
     out = _track(len(seq.frames))
-    start = time.perf_counter()
+    start = time.process_time()
     out.estimate[:] = dead_reckoning(seq.truth[0], seq.odometry[1:])
-    out.seconds[:] = (time.perf_counter() - start) / len(seq.frames)
+    out.seconds[:] = (time.process_time() - start) / len(seq.frames)
     return out
 
 
@@ -113,12 +115,14 @@ def run_single_frame(seq: Sequence, frames: list[Query], cams: np.ndarray, db: L
         query = Query(tuple(q.keypoints[c] for c in cams), tuple(q.descriptors[c] for c in cams),
                       tuple(q.yaw_offsets_deg[c] for c in cams))
         rng = np.random.default_rng([seed, 3, t])
+        start = time.process_time()
         if db.regions is not None:
             est = localize_regions(db, query, camera, height, params, rng, prior_region=region)
             region = est.region if est.success else None
         else:
             est = localize_full(db, query, camera, height, params, rng)
-        out.seconds[t], out.matches[t], out.used[t] = est.seconds, est.n_matches, est.n_inliers
+        out.seconds[t] = time.process_time() - start
+        out.matches[t], out.used[t] = est.n_matches, est.n_inliers
         if est.success:
             out.estimate[t] = [est.x, est.y, np.radians(est.yaw_deg)]
     return out

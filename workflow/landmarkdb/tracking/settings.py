@@ -39,12 +39,12 @@ def path_params(cfg: dict, frames: int) -> PathParams:
     return PathParams(frames=int(frames), **cfg["path"])
 
 
-def preset_floor(preset: dict, floor_cfg: dict) -> FreeFloor:
-    """Free floor of a rendered preset: its sampling area grown by the margin, inside the room, off
-    the boxes."""
+def preset_floor(preset: dict, floor_cfg: dict, margin_m: float) -> FreeFloor:
+    """Free floor of a rendered preset: its sampling area grown by ``margin_m``, inside the room,
+    ``clearance_m`` off the walls and boxes."""
     x0, y0, x1, y1 = sampling_area(preset)
     X, Y, _ = (float(v) for v in preset["room_size"])
-    c, m = float(floor_cfg["clearance_m"]), float(floor_cfg["margin_m"])
+    c, m = float(floor_cfg["clearance_m"]), float(margin_m)
     area = (max(c, x0 - m), max(c, y0 - m), min(X - c, x1 + m), min(Y - c, y1 + m))
     return FreeFloor.from_boxes(area, preset["obstacles"], c)
 

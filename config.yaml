@@ -319,6 +319,8 @@ localize:
     max_size_ratio: 1.5       # largest ratio of two kept members' metric keypoint sizes
     min_members: 2            # fewest kept members of a triangulated class
     min_triangulation_deg: 1.0  # the kept rays must span at least this angle (deg; else no depth)
+  settings: all               # region settings localized (all, or a list of names <algorithm>_k<k>_e<eps>
+                              # of the regions grid): each costs one job of 5 x (number of queries) localizations
   descriptors: members        # descriptors a landmark keeps, in every database: members (one per
                               # retained class member: the point seen from every database viewpoint,
                               # so an off-grid query finds one taken nearby) or representative (one
@@ -327,13 +329,13 @@ localize:
   ilp_time_limit_s: 60        # HiGHS time limit of the summarization ILP baseline (s)
   localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)
     ratio: 0.8                # Lowe's ratio test of a query descriptor's two nearest database descriptors
-    solver: planar            # planar (level camera at known height: x, y, yaw; 2-point minimal sample)
+    solver: pnp               # planar (level camera at known height: x, y, yaw; 2-point minimal sample)
                               # or pnp (pycolmap 6-DoF, where a candidate has >= pnp_min_matches)
     max_error_px: 6.0         # RANSAC inlier threshold on the reprojection error (px)
     min_inliers: 8            # full database and baselines: a pose needs this many inliers
     region_min_inliers: 4     # region database: a candidate needs this many matched landmarks and inliers
     pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
-    ransac_trials: 1000       # planar RANSAC's maximum trials
+    ransac_trials: 200        # planar RANSAC's maximum trials
     max_candidates: 10        # region candidates tried (in vote order) before giving up
 
 # --- Stage "tracking": a moving robot tracked with the landmark databases (issue 16) ------------

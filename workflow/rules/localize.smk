@@ -4,6 +4,9 @@
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
 
 LOC = config["localize"]
+LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_time_limit_s", "localizer")}  # what shapes an estimate
+LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
+    s for s in REGION_SETTINGS if s in LOC["settings"]]
 
 
 def has_queries(dataset):
@@ -16,7 +19,7 @@ def localization_outputs(dataset):
     if not has_queries(dataset):
         return []
     root = f"data/{dataset}/localization"
-    methods = ["full", "nearest"] + [f"{m}_{s}" for s in REGION_SETTINGS
+    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
                                      for m in ("regions", "online", "kcover", "random", "ilp")]
     return [f"{root}/{m}.parquet" for m in methods]
 
@@ -149,7 +152,7 @@ rule localize_full:
         full="data/{dataset}/localization/full.parquet",
         nearest="data/{dataset}/localization/nearest.parquet",
     params:
-        localize=LOC,
+        localize=LOCALIZER,
         snap=pose_snap,
         queries=lambda w: f"data/{w.dataset}/queries",
     log:
@@ -174,7 +177,7 @@ rule localize_setting:
     wildcard_constraints:
         setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+",
     params:
-        localize=LOC,
+        localize=LOCALIZER,
         snap=pose_snap,
         queries=lambda w: f"data/{w.dataset}/queries",
     log:

@@ -323,8 +323,12 @@ properties:
   localize:
     type: object
     additionalProperties: false
-    required: [queries, points, descriptors, seed, ilp_time_limit_s, localizer]
+    required: [queries, points, settings, descriptors, seed, ilp_time_limit_s, localizer]
     properties:
+      settings:
+        oneOf:
+          - {const: all}
+          - {type: array, items: {type: string, pattern: "^[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+$"}}
       descriptors: {enum: [members, representative]}
       seed: {type: integer, minimum: 0}
       ilp_time_limit_s: {$ref: "#/$defs/positive"}

@@ -1,0 +1,96 @@
+"""End to end: the localize stage on room-tiny with a relaxed filter (so that regions exist).
+
+One Snakemake run of target ``localize`` on a copy of the rendered preset: query set, query SIFT,
+3-D points, every localizer of one region setting, the full database and the nearest pose, and
+the metrics fragment.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import yaml
+
+from conftest import copy_workflow, snakemake
+from landmarkdb.artifacts import read_provenance
+from landmarkdb.localize.points import POINTS_SCHEMA
+from landmarkdb.localize.queries import read_queries
+from landmarkdb.localize.tables import ESTIMATES_SCHEMA
+
+SETTING = "B.2_k4_e0"
+OVERLAY = {
+    "features": {"chunks": 1},
+    "classes": {"blocks": 1},
+    "filter": {"min_poses": 1, "block": 1, "trim_min_neighbours": 0},
+    "regions": {"algorithms": ["B.2"], "k": [4], "eps": [0]},
+    "localize": {"queries": {"counts": {"room-tiny": {"poses": 4, "single": 3}}}},
+}
+METHODS = ["full", "nearest"] + [f"{m}_{SETTING}" for m in ("regions", "online", "kcover", "random", "ilp")]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, tiny_dataset):
+    root = copy_workflow(tmp_path_factory.mktemp("localize") / "repo")
+    shutil.copytree(tiny_dataset, root / "data" / "room-tiny", symlinks=True)
+    (root / "overlay.yaml").write_text(yaml.safe_dump(OVERLAY))
+    proc = snakemake(root, "--cores", "2", "localize", "--configfile", "overlay.yaml",
+                     "--config", "dataset=room-tiny")
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return root / "data" / "room-tiny"
+
+
+@pytest.mark.slow
+def test_query_set_is_rendered_in_the_dataset_format(run):
+    q = read_queries(run / "queries")
+    assert q.protocol == ["rig"] * 4 + ["single"] * 3 and q.has_truth
+    files = sorted(p.name for p in (run / "queries" / "images").iterdir())
+    assert files == sorted(q.images) and len(files) == 4 * 4 + 3
+    gt = pq.read_table(run / "queries" / "gt" / "cameras.parquet")
+    assert sorted(gt.column("image").to_pylist()) == files
+    features = pq.read_table(run / "queries" / "features.parquet")
+    assert set(features.column("image").to_pylist()) == set(files)
+
+
+@pytest.mark.slow
+def test_points_follow_the_contract(run):
+    table = pq.read_table(run / "points.parquet")
+    assert table.schema.remove_metadata() == POINTS_SCHEMA
+    assert table.num_rows > 20
+    assert (np.asarray(table.column("members_used")) >= 2).all()
+    assert np.median(np.asarray(table.column("reprojection_error_px"))) < 3.0
+    truth = json.loads((run / "metrics" / "points_truth.json").read_text())["points_truth"]
+    assert set(truth) == {"classes", "points"} and truth["points"]["purity"] is not None
+
+
+@pytest.mark.slow
+def test_every_method_localizes_every_query(run):
+    n = len(read_queries(run / "queries").pose)
+    for method in METHODS:
+        path = run / "localization" / f"{method}.parquet"
+        table = pq.read_table(path)
+        assert table.schema.remove_metadata() == ESTIMATES_SCHEMA, method
+        assert table.num_rows == n
+        ok = np.asarray(table.column("success"))
+        x = np.asarray(table.column("x"))
+        assert np.isnan(x[~ok]).all() and np.isfinite(x[ok]).all()  # a failure has no pose
+        db = read_provenance(path)["database"]
+        assert db["landmarks"] >= 0 and db["bytes"] >= 0
+    sizes = {m: read_provenance(run / "localization" / f"{m}.parquet")["database"]["landmarks"] for m in METHODS}
+    assert sizes[f"kcover_{SETTING}"] == sizes[f"random_{SETTING}"] == sizes[f"ilp_{SETTING}"] == sizes[f"regions_{SETTING}"]
+    nearest = pq.read_table(run / "localization" / "nearest.parquet")
+    assert np.asarray(nearest.column("success")).all()
+
+
+@pytest.mark.slow
+def test_metrics_fragment(run):
+    loc = json.loads((run / "metrics" / "localization.json").read_text())["localization"]
+    assert set(loc["methods"]) == set(METHODS)
+    full = loc["methods"]["full"]["rig"]
+    assert full["queries"] == 4 and 0 <= full["recall_0.5m_5deg"] <= full["recall_5m_10deg"] <= 1
+    assert full["recall_5m_10deg"] > 0  # the full database finds some rig query
+    assert loc["aim"]["rig"]["best"] == f"regions_{SETTING}"
+    assert SETTING in loc["online"]

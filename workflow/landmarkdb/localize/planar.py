@@ -33,12 +33,14 @@ import warnings
 
 import numpy as np
 from scipy.optimize import least_squares
+from scipy.spatial.transform import Rotation
 from skimage.measure import ransac
 
 from ..camera import Camera
 from ..capture import world_from_cam
 from .pnp import PoseResult
 
+_LEVEL = world_from_cam(0.0)
 _BEHIND_PX = 1e4  # reprojection error of a point behind the camera (px)
 
 
@@ -91,9 +93,12 @@ def reprojection(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: 
     """(n, 2) pixel residuals predicted − observed at pose (x, y, θ); _BEHIND_PX behind a camera."""
     centre = np.array([pose[0], pose[1], height])
     out = np.empty((len(uv), 2))
-    for o in np.unique(offset_rad):
+    offsets = np.unique(offset_rad)
+    # one vectorized rotation for every heading: world_from_cam(yaw) = R_z(yaw) @ world_from_cam(0)
+    R = Rotation.from_euler("z", (pose[2] + offsets)[:, None]).as_matrix() @ _LEVEL
+    for o, R_wc in zip(offsets, R):
         at = offset_rad == o
-        p = (xyz[at] - centre) @ world_from_cam(np.degrees(pose[2] + o))  # rows: R_cam_from_world p
+        p = (xyz[at] - centre) @ R_wc  # rows: R_cam_from_world p
         ahead = p[:, 2] > 1e-6
         res = np.full((int(at.sum()), 2), _BEHIND_PX)
         res[ahead] = camera.project(p[ahead]) - uv[at][ahead]

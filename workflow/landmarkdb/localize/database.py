@@ -11,7 +11,9 @@ One type serves every method, so every localizer runs on the same matcher and so
 
 Which descriptors a landmark keeps (``descriptors=``): ``"representative"`` is the thesis's model
 feature, one real member descriptor per class (the one closest to the members' mean,
-``landmarks.representative``): the smallest database. ``"members"`` keeps every retained member's
+``landmarks.representative``, computed from the members passed in, so it equals the landmarks
+table's choice for the same members and a hold-out experiment can leave members out): the
+smallest database. ``"members"`` keeps every retained member's
 descriptor, i.e. the class seen from every database viewpoint: a query off the grid then finds a
 descriptor taken from a nearby viewpoint, at the price of one descriptor per observation.
 Classes without a 3-D point (triangulation dropped them) are not in any database: no solver can
@@ -21,12 +23,14 @@ use them. A region still remembers how many landmarks it was given (``Regions.si
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pyarrow as pa
 
 from ..features import descriptors as descriptor_matrix
 from ..landmarks import representative
+from .matching import DescriptorIndex
 
 DESCRIPTOR_CHOICES = ("representative", "members")
 POINT_COLUMNS = ("class", "X", "Y", "Z")  # of points.parquet (also members_used, reprojection_error_px)
@@ -81,6 +85,11 @@ class LandmarkDatabase:
     @property
     def n_descriptors(self) -> int:
         return len(self.descriptor_point)
+
+    @cached_property
+    def index(self) -> DescriptorIndex:
+        """The 2-NN search structure of all descriptors (built once, on first use)."""
+        return DescriptorIndex(self.descriptors, self.descriptor_point)
 
     @property
     def nbytes(self) -> int:

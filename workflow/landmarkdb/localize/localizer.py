@@ -31,7 +31,7 @@ import numpy as np
 
 from ..camera import Camera
 from .database import ImagePoses, LandmarkDatabase
-from .matching import Matches, match
+from .matching import DescriptorIndex, Matches
 from .planar import planar_pose
 from .pnp import PoseResult, absolute_pose
 
@@ -50,6 +50,8 @@ class LocalizeParams:
     pnp_min_matches: int = 12  # fewer matches: the planar solver
     ransac_trials: int = 1000  # planar RANSAC's maximum trials
     max_candidates: int = 10  # region candidates tried before giving up
+    exact_match_max: int = 5000  # databases up to this many descriptors: exact 2-NN, else FLANN
+    flann_checks: int = 64  # FLANN leaves visited per query descriptor
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
@@ -97,14 +99,16 @@ class _Correspondences:
         return _Correspondences(self.uv[keep], self.point[keep], self.image[keep])
 
 
-def _match_query(db: LandmarkDatabase, query: Query, ratio: float,
+def _match_query(db: LandmarkDatabase, query: Query, params: LocalizeParams,
                  rows: np.ndarray | None = None) -> tuple[_Correspondences, list[Matches]]:
     """2D-3D correspondences of all query images against db descriptors ``rows`` (None: all)."""
-    desc = db.descriptors if rows is None else db.descriptors[rows]
-    d_point = db.descriptor_point if rows is None else db.descriptor_point[rows]
+    if rows is None:
+        index = db.index
+    else:
+        index = DescriptorIndex(db.descriptors[rows], db.descriptor_point[rows])
     uv, point, image, per_image = [], [], [], []
     for i, (kp, qd) in enumerate(zip(query.keypoints, query.descriptors)):
-        m = match(qd, desc, d_point, ratio)
+        m = index.match(qd, params.ratio, params.exact_match_max, params.flann_checks)
         if rows is not None:
             m = Matches(m.keypoint, rows[m.descriptor], m.distance)
         per_image.append(m)
@@ -142,7 +146,7 @@ def localize_full(db: LandmarkDatabase, query: Query, camera: Camera, height: fl
                   params: LocalizeParams, rng: np.random.Generator) -> Estimate:
     """One pose from the query's matches to every descriptor of ``db``."""
     start = time.perf_counter()
-    corr, _ = _match_query(db, query, params.ratio)
+    corr, _ = _match_query(db, query, params)
     pose = _solve(db, corr, query, camera, height, params, rng)
     ok = pose is not None and int(pose.inliers.sum()) >= params.min_inliers
     return _estimate(pose, ok, -1, len(corr), start, int(len(corr) >= 2), db.n_descriptors)
@@ -191,7 +195,7 @@ def localize_regions(db: LandmarkDatabase, query: Query, camera: Camera, height:
         local = np.r_[prior_region, db.regions.neighbours[prior_region]].astype(np.int64)
         points = np.unique(np.concatenate([db.regions.points[r] for r in local]))
         rows = np.flatnonzero(np.isin(db.descriptor_point, points))
-        corr, _ = _match_query(db, query, params.ratio, rows)
+        corr, _ = _match_query(db, query, params, rows)
         searched, n_matches = len(rows), len(corr)
         # the prior region first, then its neighbours in vote order
         pose, region, tried = _try_regions(db, corr, np.array([prior_region]), query, camera, height,
@@ -201,7 +205,7 @@ def localize_regions(db: LandmarkDatabase, query: Query, camera: Camera, height:
             tried += more
         if pose is not None:
             return _estimate(pose, True, region, n_matches, start, tried, searched)
-    corr, _ = _match_query(db, query, params.ratio)
+    corr, _ = _match_query(db, query, params)
     searched += db.n_descriptors
     n_matches += len(corr)
     pose, region, more = _try_regions(db, corr, np.arange(len(db.regions), dtype=np.int64), query,
@@ -221,7 +225,7 @@ def nearest_pose(db: LandmarkDatabase, images: ImagePoses, query: Query,
     if db.descriptor_image is None:
         raise ValueError(f"database {db.name!r} does not know its descriptors' images")
     start = time.perf_counter()
-    _, per_image = _match_query(db, query, params.ratio)
+    _, per_image = _match_query(db, query, params)
     best = (0, -1, -1)  # (matches, database image, query image)
     for i, m in enumerate(per_image):
         if len(m) == 0:

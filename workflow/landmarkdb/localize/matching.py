@@ -1,7 +1,13 @@
-"""Query descriptors to database descriptors: OpenCV brute-force 2-NN and Lowe's ratio test.
+"""Query descriptors to database descriptors: OpenCV 2-NN and Lowe's ratio test.
 
-Brute force (``cv2.BFMatcher``, L2) is exact and deterministic; it needs no index, so a subset
-of the database (one region and its neighbours, the on-line mode) costs only its own size.
+Small descriptor sets (up to ``exact_max``: a region and its neighbours in the on-line mode, most
+region databases) are searched exactly with ``cv2.BFMatcher`` (L2). Larger ones use a FLANN
+randomized kd-tree forest (``cv2.flann_Index``), built once per database: under load on this
+2-core machine brute force took 1.9-3.2 s for 300 query descriptors against 33,000, FLANN 0.09 s
+(``checks`` 64). FLANN draws its trees from OpenCV's global RNG; seeding it (``cv2.setRNGSeed``)
+right before each build makes the index, and so every match, reproducible (checked: two builds in
+one process and two processes gave identical neighbours).
+
 A database may hold several descriptors of one point (``descriptors="members"``). When the two
 nearest descriptors belong to the same point, the match is not ambiguous and is kept without the
 ratio test. Each query image keeps at most one match per point (the nearest): one image sees a
@@ -14,6 +20,10 @@ from dataclasses import dataclass
 
 import cv2
 import numpy as np
+
+_FLANN_KDTREE = 1
+_FLANN_TREES = 4
+_FLANN_SEED = 0
 
 
 @dataclass(frozen=True)
@@ -32,23 +42,51 @@ def _empty() -> Matches:
     return Matches(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.float32))
 
 
+class DescriptorIndex:
+    """2-NN search over one database's descriptors (exact, or FLANN above ``exact_max``)."""
+
+    def __init__(self, descriptors: np.ndarray, descriptor_point: np.ndarray):
+        self.descriptors = np.ascontiguousarray(descriptors, dtype=np.float32)
+        self.descriptor_point = np.asarray(descriptor_point, np.int64)
+        self._flann = None
+
+    def _two_nearest(self, q: np.ndarray, exact_max: int, checks: int
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """(indices (n, 2), L2 distances (n, 2)) of each query's two nearest descriptors."""
+        if len(self.descriptors) <= exact_max:
+            knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(q, self.descriptors, k=2)
+            idx = np.array([[m[0].trainIdx, m[1].trainIdx] for m in knn], dtype=np.int64)
+            dist = np.array([[m[0].distance, m[1].distance] for m in knn], dtype=np.float32)
+            return idx, dist
+        if self._flann is None:
+            cv2.setRNGSeed(_FLANN_SEED)
+            self._flann = cv2.flann_Index(self.descriptors, {"algorithm": _FLANN_KDTREE,
+                                                             "trees": _FLANN_TREES})
+        idx, sq = self._flann.knnSearch(q, 2, params={"checks": int(checks)})
+        return idx.astype(np.int64), np.sqrt(np.maximum(sq, 0)).astype(np.float32)
+
+    def match(self, query: np.ndarray, ratio: float, exact_max: int = 20000, checks: int = 64
+              ) -> Matches:
+        """Ratio-test matches of ``query`` (n, 128), at most one per database point."""
+        q = np.ascontiguousarray(query, dtype=np.float32)
+        d = self.descriptors
+        if len(q) == 0 or len(d) == 0:
+            return _empty()
+        if len(d) == 1:
+            m = Matches(np.arange(len(q), dtype=np.int64), np.zeros(len(q), np.int64),
+                        np.linalg.norm(q - d[0], axis=1).astype(np.float32))
+            return unique_per_point(m, self.descriptor_point)
+        idx, dist = self._two_nearest(q, exact_max, checks)
+        point = self.descriptor_point
+        keep = (point[idx[:, 0]] == point[idx[:, 1]]) | (dist[:, 0] < ratio * dist[:, 1])
+        m = Matches(np.flatnonzero(keep).astype(np.int64), idx[keep, 0], dist[keep, 0])
+        return unique_per_point(m, point)
+
+
 def match(query: np.ndarray, database: np.ndarray, descriptor_point: np.ndarray,
           ratio: float) -> Matches:
-    """Matches of ``query`` (n, 128) to ``database`` (m, 128) descriptors, at most one per point."""
-    q = np.ascontiguousarray(query, dtype=np.float32)
-    d = np.ascontiguousarray(database, dtype=np.float32)
-    if len(q) == 0 or len(d) == 0:
-        return _empty()
-    if len(d) == 1:
-        return unique_per_point(Matches(np.arange(len(q), dtype=np.int64), np.zeros(len(q), np.int64),
-                                        np.linalg.norm(q - d[0], axis=1).astype(np.float32)),
-                                descriptor_point)
-    knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(q, d, k=2)
-    best = np.array([[m[0].queryIdx, m[0].trainIdx, m[1].trainIdx] for m in knn], dtype=np.int64)
-    dist = np.array([[m[0].distance, m[1].distance] for m in knn], dtype=np.float32)
-    same_point = descriptor_point[best[:, 1]] == descriptor_point[best[:, 2]]
-    keep = same_point | (dist[:, 0] < ratio * dist[:, 1])
-    return unique_per_point(Matches(best[keep, 0], best[keep, 1], dist[keep, 0]), descriptor_point)
+    """Exact ratio-test matches of ``query`` to ``database`` descriptors, at most one per point."""
+    return DescriptorIndex(database, descriptor_point).match(query, ratio, exact_max=len(database))
 
 
 def unique_per_point(m: Matches, descriptor_point: np.ndarray) -> Matches:

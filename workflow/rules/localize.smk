@@ -78,11 +78,13 @@ rule query_features:
         "../scripts/localize_query_features.py"
 
 
+# The fitted poses of ours (poses/ours.parquet: the "ours" rows of poses.parquet), so that the
+# stage does not wait for the COLMAP cross-check.
 rule points:
     input:
         classes="data/{dataset}/classes.parquet",
         features="data/{dataset}/features.parquet",
-        fitted="data/{dataset}/poses.parquet",
+        fitted="data/{dataset}/poses/ours.parquet",
         poses="data/{dataset}/poses.csv",
         camera="data/{dataset}/camera.yaml",
     output:
@@ -103,7 +105,7 @@ rule points_truth:
     input:
         classes="data/{dataset}/classes.parquet",
         features="data/{dataset}/features.parquet",
-        fitted="data/{dataset}/poses.parquet",
+        fitted="data/{dataset}/poses/ours.parquet",
         poses="data/{dataset}/poses.csv",
         camera="data/{dataset}/camera.yaml",
         scene="data/{dataset}/gt/scene.json",
@@ -141,7 +143,7 @@ rule localize_members:
 def localize_inputs(wildcards):
     root = f"data/{wildcards.dataset}"
     return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
-            "points": f"{root}/points.parquet", "fitted": f"{root}/poses.parquet",
+            "points": f"{root}/points.parquet", "fitted": f"{root}/poses/ours.parquet",
             "poses": f"{root}/poses.csv"}
 
 
@@ -163,10 +165,12 @@ rule localize_full:
         "../scripts/localize_run.py"
 
 
+# A region database is the setting's regions (their k landmarks each) with the landmarks' 3-D
+# points and descriptors; the model views of landmarks/<setting>.parquet are used by no localizer,
+# so the job needs only regions/<setting>.parquet.
 rule localize_setting:
     input:
         unpack(localize_inputs),
-        landmarks="data/{dataset}/landmarks/{setting}.parquet",
         regions="data/{dataset}/regions/{setting}.parquet",
     output:
         regions="data/{dataset}/localization/regions_{setting}.parquet",

@@ -14,6 +14,7 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import provenance, read_parquet, write_parquet
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.landmarks import LANDMARKS_SCHEMA
 from landmarkdb.localize import (LocalizeParams, full_database, image_poses, k_cover, localize_full,
                                  localize_regions, nearest_pose, random_subset, region_database,
                                  subset, summarization_ilp, visibility_rows)
@@ -79,7 +80,7 @@ def main(snakemake):
 
     setting = snakemake.wildcards.setting
     k = int(re.search(r"_k(\d+)_e\d+$", setting).group(1))
-    region_db = region_database(read_parquet(inp.landmarks), read_parquet(inp.regions), points, members,
+    region_db = region_database(LANDMARKS_SCHEMA.empty_table(), read_parquet(inp.regions), points, members,
                                 descriptors=cfg["descriptors"], name=setting)
     kidnapped = run(setting, region_db, lambda db, q: localize_regions(db, query_list[q], camera, height,
                                                                        params, rng(q, 2)))

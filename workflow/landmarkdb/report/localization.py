@@ -103,8 +103,9 @@ def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
     empty = {"localization_recall": fg.png(fg.message("no localization")),
              "localization_failures": fg.png(fg.message("no localization"))}
     if not loc:
-        return h.Section("localization", "Localization",
-                         h.note("No query set (data/<dataset>/queries/): nothing was localized.")), empty
+        body = h.note("No query set (data/<dataset>/queries/): nothing was localized.") + h.row(
+            *(h.figure(png, name, "Nothing localized.") for name, png in empty.items()))
+        return h.Section("localization", "Localization", body), empty
     methods = loc["methods"]
     truth = loc.get("truth", False)
     header = (["method", *[f"recall ({m:g} m, {d:g}°)" for m, d in THRESHOLDS], "median pos. error (m)",
@@ -145,6 +146,9 @@ def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
                                       "without a pose (lines: true to estimated position)."))
     else:
         parts.append(h.note("The query set has no poses.csv: only estimates and timings are reported."))
+    missing = [n for n in figs if figs[n] is empty[n]]  # not drawn: still embedded, as a note
+    if missing:
+        parts.append(h.row(*(h.figure(figs[n], n, "Not available for this run.") for n in missing)))
     online = loc.get("online", {})
     if online:
         rows = [[s, h.percent(o["descriptors_searched_ratio"]), h.percent(o["matches_ratio"]),

@@ -337,6 +337,8 @@ localize:
     pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
     ransac_trials: 200        # planar RANSAC's maximum trials
     max_candidates: 10        # region candidates tried (in vote order) before giving up
+    exact_match_max: 5000     # databases up to this many descriptors: exact 2-NN, else FLANN kd-trees
+    flann_checks: 64          # FLANN leaves visited per query descriptor
 
 # --- Stage "tracking": a moving robot tracked with the landmark databases (issue 16) ------------
 # A rendered preset gets trajectories (data/<d>/trajectories/<name>/: images of a camera rig at the

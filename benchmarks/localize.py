@@ -58,7 +58,7 @@ def replicate(db: LandmarkDatabase, copies: int, shift_m: float, rng: np.random.
                    regions=regions, descriptor_image=image)
 
 
-def run(data: Path, setting: str, n_queries: int, scales: list[int]) -> dict:
+def run(data: Path, setting: str, n_queries: int, scales: list[int], max_descriptors: int) -> dict:
     config = yaml.safe_load((ROOT / "config.yaml").read_text())
     loc = config["localize"]
     params = LocalizeParams(**loc["localizer"])
@@ -81,6 +81,9 @@ def run(data: Path, setting: str, n_queries: int, scales: list[int]) -> dict:
     out: dict = {"setting": setting, "queries": len(rig)}
     for kind, db0 in base.items():
         for c in scales:
+            if db0.n_descriptors * c > max_descriptors:
+                print(f"{kind} x{c}: skipped ({db0.n_descriptors * c} descriptors > --max-descriptors)")
+                continue
             db = replicate(db0, c, 20.0, np.random.default_rng([0, c]))
             solve = localize_regions if kind == "region" else localize_full
             times, ok = [], 0
@@ -103,9 +106,12 @@ def main() -> None:
     ap.add_argument("--setting", default="B.2_k6_e1", help="region setting <algorithm>_k<k>_e<eps>")
     ap.add_argument("--queries", type=int, default=30, help="rig queries timed per database")
     ap.add_argument("--scales", default="1,10,100", help="database copies, comma-separated")
+    ap.add_argument("--max-descriptors", type=int, default=2_000_000,
+                    help="skip databases with more descriptors (float32: 512 bytes each)")
     ap.add_argument("--save", action="store_true", help="store this run as the reference")
     args = ap.parse_args()
-    result = run(Path(args.data), args.setting, args.queries, [int(s) for s in args.scales.split(",")])
+    result = run(Path(args.data), args.setting, args.queries, [int(s) for s in args.scales.split(",")],
+                 args.max_descriptors)
     ref = json.loads(REFERENCE.read_text()) if REFERENCE.is_file() else {}
     print(f"{'measure':32s} {'this run':>12s} {'reference':>12s} {'ratio':>7s}")
     for key, val in result.items():

@@ -22,9 +22,12 @@ root, or P_i, P_j on one vertical line. Noise-free data give the exact pose (tes
 and rig).
 
 **Robust estimate.** ``skimage.measure.ransac`` (seeded) over the minimal solver, inliers by
-reprojection error in pixels; then Levenberg–Marquardt-style refinement of (x, y, θ) on the
-reprojection error of all correspondences with a soft-L1 loss (``scipy.optimize.least_squares``,
-scale = the inlier threshold), and the inliers recounted at the refined pose.
+reprojection error in pixels; its final fit on the consensus set starts from a weighted 2-D
+Procrustes of all ranged points (``_pose_from_set``). Then (x, y, θ) is refined on the
+reprojection error of the inliers with a soft-L1 loss (``scipy.optimize.least_squares``, scale =
+the inlier threshold) and the inliers are recounted on all matches. Refining on all matches
+instead drifted away from a correct pose on room (soft-L1 still grows linearly, and with 80 %
+wrong matches their pull wins).
 """
 
 from __future__ import annotations
@@ -117,6 +120,35 @@ def refine(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: np.nda
     return sol.x
 
 
+def _pose_from_set(uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray, camera: Camera,
+                   height: float) -> np.ndarray | None:
+    """Least-squares pose of a consensus set (RANSAC's final fit).
+
+    Start: every point with a valid range gives its horizontal offset q_i from the centre in
+    the base frame; the 2-D rigid motion taking the q_i onto the points' x, y (weighted
+    Procrustes, weights 1 / (dρ/dβ)² so that points near camera height hardly count) is
+    θ = atan2(Σ w (q_i × p_i), Σ w (q_i · p_i)) on centred vectors, centre = p̄ − R(θ) q̄. Then
+    least squares on the reprojection error of all points.
+    """
+    alpha, tan_beta = view_angles(uv, camera)
+    dz = xyz[:, 2] - height
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rho = dz / tan_beta
+        ok = np.isfinite(rho) & (rho > 0)
+        w = np.where(ok, (np.abs(dz) / (rho ** 2 + dz ** 2)) ** 2, 0.0)
+    if np.count_nonzero(ok) < 2:
+        return None
+    az = alpha + offset_rad
+    q = np.c_[rho * np.cos(az), rho * np.sin(az)][ok]
+    p, w = xyz[ok, :2], w[ok] / w[ok].sum()
+    q_bar, p_bar = w @ q, w @ p
+    qc, pc = q - q_bar, p - p_bar
+    theta = np.arctan2(w @ (qc[:, 0] * pc[:, 1] - qc[:, 1] * pc[:, 0]), w @ np.einsum("ij,ij->i", qc, pc))
+    ct, st = np.cos(theta), np.sin(theta)
+    centre = p_bar - np.array([ct * q_bar[0] - st * q_bar[1], st * q_bar[0] + ct * q_bar[1]])
+    return refine(np.array([centre[0], centre[1], theta]), uv, xyz, offset_rad, camera, height, None)
+
+
 class _PlanarModel:
     """skimage RANSAC model; ``camera`` and ``height`` are set on a per-call subclass."""
 
@@ -130,13 +162,8 @@ class _PlanarModel:
     def from_estimate(cls, uv, xyz, offset_rad):
         if len(uv) == 2:
             pose = minimal_pose(uv, xyz, offset_rad, cls.camera, cls.height)
-        else:  # final fit on the consensus set: minimal on a well-spread pair, then least squares
-            _, tan_beta = view_angles(uv, cls.camera)
-            i = int(np.argmax(np.abs(tan_beta)))
-            j = int(np.argmax(np.linalg.norm(xyz[:, :2] - xyz[i, :2], axis=1)))
-            pose = minimal_pose(uv[[i, j]], xyz[[i, j]], offset_rad[[i, j]], cls.camera, cls.height)
-            if pose is not None:
-                pose = refine(pose, uv, xyz, offset_rad, cls.camera, cls.height, None)
+        else:  # final fit on the consensus set: least squares from a solvable pair
+            pose = _pose_from_set(uv, xyz, offset_rad, cls.camera, cls.height)
         return cls(pose) if pose is not None else None
 
     def residuals(self, uv, xyz, offset_rad):
@@ -162,7 +189,7 @@ def planar_pose(uv: np.ndarray, xyz: np.ndarray, image: np.ndarray, offsets_deg:
                                max_trials=max_trials, stop_probability=0.999, rng=rng)
     if best is None or inliers is None or best.pose is None:
         return None
-    pose = refine(best.pose, uv, xyz, offset, camera, height, max_error_px)
+    pose = refine(best.pose, uv[inliers], xyz[inliers], offset[inliers], camera, height, max_error_px)
     err = np.hypot(*reprojection(pose, uv, xyz, offset, camera, height).T)
     return PoseResult(np.array([pose[0], pose[1], height]), float(np.degrees(pose[2]) % 360.0),
                       err < max_error_px)

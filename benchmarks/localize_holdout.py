@@ -1,0 +1,177 @@
+"""Hold-out check of the localizer library on a finished dataset run (before the query stage).
+
+Every ``--every``-th database pose is held out: its four images become a rig query (and its
+first image a single-image query), and the databases are built without those poses' members
+(descriptors and 3-D points). Points are triangulated from the TRUE cameras (gt/cameras.parquet,
+so camera height = 1.0 m in their frame) with ``localize.points.triangulate``. Region structure
+comes from the setting's decomposition of all poses (the held-out poses' visibility was part of
+it: a mild optimism for region choice, none for descriptors or geometry). Held-out poses lie on the
+grid, 25 cm from their neighbours: easier than the stage's off-grid queries. The true base yaw
+of a rig query is the mean of its images' true yaws minus their offsets (each image has ~1 deg
+of its own yaw error, so a rig is rigid only to ~1 deg); a single-image query is the pose's
+first image, scored against that same mean (so up to ~1 deg of its error is the truth's).
+
+    .venv/bin/python benchmarks/localize_holdout.py /work/main/data/room --settings B.2_k6_e1
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
+import yaml
+
+from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.landmarks import LANDMARKS_SCHEMA, observations
+from landmarkdb.localize import (LocalizeParams, Query, full_database, image_poses, k_cover,
+                                 localize_full, localize_regions, nearest_pose, random_subset,
+                                 region_database, subset, visibility_rows)
+from landmarkdb.localize.points import PointParams, triangulate
+from landmarkdb.poses_tables import image_index
+
+THRESHOLDS = ((0.25, 2.0), (0.5, 5.0), (5.0, 10.0))
+CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / "config.yaml").read_text())
+
+
+def _points(obs: pa.Table, features: pa.Table, cams: pa.Table, camera, names) -> pa.Table:
+    img = image_index(obs.column("image"), names, "observations")
+    q = np.c_[tuple(np.asarray(cams.column(c)) for c in ("qw", "qx", "qy", "qz"))]
+    c = np.c_[tuple(np.asarray(cams.column(k)) for k in ("center_x", "center_y", "center_z"))]
+    order = image_index(cams.column("image"), names, "cameras")
+    qn, cn = np.empty_like(q), np.empty_like(c)
+    qn[order], cn[order] = q, c
+    return triangulate(camera, np.asarray(obs.column("class")), np.asarray(obs.column("x"), float),
+                       np.asarray(obs.column("y"), float), np.asarray(obs.column("size"), float),
+                       qn[img], cn[img], PointParams(**CONFIG["localize"]["points"])).table
+
+
+def _queries(features: pa.Table, cams: pa.Table, held: np.ndarray) -> list[tuple[Query, tuple]]:
+    out = []
+    f_img = features.column("image").to_numpy(zero_copy_only=False)
+    c_img = cams.column("image").to_pylist()
+    desc = np.asarray(features.column("descriptor").combine_chunks().flatten()).reshape(-1, 128)
+    xy = np.c_[np.asarray(features.column("x")), np.asarray(features.column("y"))]
+    for p in held:
+        names = [f"p{p:04d}_h{h:03d}.png" for h in (0, 90, 180, 270)]
+        kp, ds = [], []
+        for n in names:
+            at = np.flatnonzero(f_img == n)
+            kp.append(xy[at].astype(np.float64))
+            ds.append(desc[at].astype(np.float32))
+        r = [c_img.index(n) for n in names]
+        yaw = np.radians(np.asarray(cams.column("yaw_deg").take(pa.array(r))) - [0, 90, 180, 270])
+        truth = (cams.column("center_x")[r[0]].as_py(), cams.column("center_y")[r[0]].as_py(),
+                 float(np.degrees(np.arctan2(np.sin(yaw).mean(), np.cos(yaw).mean()))))  # rig's mean heading
+        out.append((Query(tuple(kp), tuple(ds), (0.0, 90.0, 180.0, 270.0)), truth))
+    return out
+
+
+def _single(q: Query) -> Query:
+    return Query(q.keypoints[:1], q.descriptors[:1], q.yaw_offsets_deg[:1])
+
+
+def _row(name: str, db, ests, truths) -> str:
+    dx = np.array([np.hypot(e.x - t[0], e.y - t[1]) for e, t in zip(ests, truths)])
+    dy = np.array([abs((e.yaw_deg - t[2] + 180) % 360 - 180) for e, t in zip(ests, truths)])
+    ok = np.array([e.success for e in ests])
+    rec = [np.mean(ok & (dx < a) & (dy < b)) for a, b in THRESHOLDS]
+    sec = np.array([e.seconds for e in ests])
+    med = (np.nanmedian(dx[ok]), np.nanmedian(dy[ok])) if ok.any() else (np.nan, np.nan)
+    return (f"| {name} | {db.n_points} | {db.n_descriptors} | {db.nbytes / 1e6:.2f} | "
+            + " | ".join(f"{100 * r:.0f}" for r in rec)
+            + f" | {med[0]:.3f} | {med[1]:.2f} | {100 * (1 - ok.mean()):.0f} | {1000 * np.median(sec):.0f} |")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("data", type=Path)
+    ap.add_argument("--settings", nargs="+", default=["B.2_k6_e1"])
+    ap.add_argument("--every", type=int, default=10)
+    ap.add_argument("--solver", default="planar")
+    args = ap.parse_args()
+    d = args.data
+    camera = read_camera(d / "camera.yaml")
+    poses = read_poses(d / "poses.csv")
+    names = poses.column("image").to_pylist()
+    cams = pq.read_table(d / "gt/cameras.parquet")
+    features = pq.read_table(d / "features.parquet", columns=["image", "keypoint", "x", "y", "size",
+                                                              "descriptor"])
+    classes = pq.read_table(d / "classes.parquet", columns=["image", "keypoint", "pose", "class"])
+    all_pose = np.unique(np.asarray(poses.column("pose")))
+    held = all_pose[:: args.every]
+    obs = observations(classes, features)
+    f_rows = _member_rows(classes, features)
+    obs = obs.append_column("size", features.column("size").take(pa.array(f_rows)))
+    keep = ~np.isin(np.asarray(obs.column("pose")), held)
+    obs = obs.filter(pa.array(keep))
+    t0 = time.perf_counter()
+    points = _points(obs, features, cams, camera, names)
+    print(f"held-out poses: {len(held)}; members kept {obs.num_rows}; points {points.num_rows} "
+          f"({time.perf_counter() - t0:.1f} s)")
+    queries = _queries(features, cams, held)
+    params = LocalizeParams(**{**CONFIG["localize"]["localizer"], "solver": args.solver})
+    full = full_database(points, obs)
+    ip = image_poses(full, poses)
+    print("| method | points | descriptors | MB | R(.25,2) | R(.5,5) | R(5,10) | med m | med deg | fail % | ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for protocol, pick in (("rig", lambda q: q), ("single", _single)):
+        qs = [pick(q) for q, _ in queries]
+        truths = [t for _, t in queries]
+
+        def run(name, db, fn):
+            ests = [fn(db, q, np.random.default_rng(i)) for i, q in enumerate(qs)]
+            print(_row(f"{protocol} {name}", db, ests, truths), flush=True)
+
+        run("nearest", full, lambda db, q, r: nearest_pose(db, ip, q, params))
+        run("full", full, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
+        vis_pose, vis_cls = visibility_rows(obs, full)
+        for s in [s for s in args.settings if s != "none"]:
+            regions = pq.read_table(d / "regions" / f"{s}.parquet")
+            for desc in ("representative", "members"):
+                rdb = region_database(LANDMARKS_SCHEMA.empty_table(), regions, points, obs, desc, s)
+                run(f"regions {s} {desc}", rdb, lambda db, q, r: localize_regions(db, q, camera, 1.0, params, r))
+                prior = _prior_regions(regions, held + 1)  # a region of the next grid pose
+                ests = [localize_regions(rdb, q, camera, 1.0, params, np.random.default_rng(i), p)
+                        for i, (q, p) in enumerate(zip(qs, prior))]
+                print(_row(f"{protocol} online {s} {desc}", rdb, ests, truths)
+                      + f" searched {np.mean([e.descriptors_searched for e in ests]):.0f} of "
+                        f"{rdb.n_descriptors}", flush=True)
+            n = rdb.n_points
+            k = int(np.median(rdb.regions.size))
+            kc = subset(full, k_cover(vis_pose, vis_cls, n, k), "kcover")
+            run(f"kcover {s}", kc, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
+            rnd = subset(full, random_subset(vis_cls, n, np.random.default_rng(0)), "random")
+            run(f"random {s}", rnd, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
+
+
+def _prior_regions(regions: pa.Table, poses: np.ndarray) -> list[int]:
+    """Per pose the lowest-numbered region containing it (dense 0..R-1 ids), or -1."""
+    ids = np.unique(np.asarray(regions.column("region")))
+    reg, pose = np.asarray(regions.column("region")), np.asarray(regions.column("pose"))
+    out = []
+    for p in poses:
+        hit = reg[pose == p]
+        out.append(int(np.searchsorted(ids, hit.min())) if len(hit) else -1)
+    return out
+
+
+def _member_rows(classes: pa.Table, features: pa.Table) -> np.ndarray:
+    """Rows of features of the observations' members, in ``observations`` order."""
+    kept = classes.filter(pc.is_valid(classes.column("class")))
+    f_image = features.column("image").to_numpy(zero_copy_only=False)
+    uniq, first = np.unique(f_image, return_index=True)
+    start = dict(zip(uniq.tolist(), first.tolist()))
+    image = kept.column("image").to_pylist()
+    rows = np.array([start[i] for i in image], np.int64) + np.asarray(kept.column("keypoint"), np.int64)
+    order = np.lexsort((np.asarray(kept.column("keypoint")), np.array(image, dtype=object).astype(str),
+                        np.asarray(kept.column("class"))))
+    return rows[order]
+
+
+if __name__ == "__main__":
+    main()

@@ -182,6 +182,8 @@ def planar_pose(uv: np.ndarray, xyz: np.ndarray, image: np.ndarray, offsets_deg:
     if len(uv) < 2:
         return None
     offset = np.radians(np.asarray(offsets_deg, np.float64))[np.asarray(image, np.int64)]
+    # few matches (a region's k landmarks) have few distinct pairs: three draws per pair suffice
+    max_trials = min(int(max_trials), 3 * len(uv) * (len(uv) - 1) // 2)
     model = type("PlanarModel", (_PlanarModel,), {"camera": camera, "height": float(height)})
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "No inliers found": reported as None below

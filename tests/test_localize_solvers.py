@@ -39,11 +39,14 @@ def test_minimal_planar_pose_is_exact_on_noise_free_pairs(offsets):
     assert solved >= 15
 
 
-def test_planar_ransac_recovers_the_pose_with_40_percent_outliers():
+@pytest.mark.parametrize("outliers", [0.4, 0.8])
+def test_planar_ransac_recovers_the_pose_among_outliers(outliers):
+    """0.8: the share of wrong matches of a room query against the full database; a refinement
+    over all matches (not only the inliers) drifted off the pose there."""
     rng = np.random.default_rng(2)
     uv, xyz, image = _rig((3.0, 2.5), 123.0, OFFSETS, rng)
     uv = uv + rng.normal(0, 0.5, uv.shape)
-    wrong = rng.random(len(uv)) < 0.4
+    wrong = rng.random(len(uv)) < outliers
     uv[wrong] = rng.uniform((0, 0), (640, 480), (wrong.sum(), 2))
     res = planar_pose(uv, xyz, image, OFFSETS, CAMERA, HEIGHT, 4.0, 1000, np.random.default_rng(0))
     assert np.hypot(*(res.centre[:2] - (3.0, 2.5))) < 0.02

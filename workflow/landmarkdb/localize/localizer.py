@@ -8,10 +8,10 @@
   regions short of that follow, ranked by the share of their landmarks matched, then by count
   (partial visibility is the normal case for a single image, which sees about a quarter of a
   pose's panorama). Candidates need ``region_min_inliers`` matched landmarks; the first whose
-  pose has that many inliers wins (two matches always fit the planar pose, so at least three). With ``prior_region`` (the on-line mode, thesis
-  §7.1–7.2) the query is matched only against the prior region and its overlapping neighbours
-  first; global voting follows only when none of them yields a pose. ``Estimate.descriptors_searched``
-  and ``seconds`` measure what that saves.
+  pose has that many inliers wins (two matches always fit the planar pose, so at least three).
+  With ``prior_region`` (the on-line mode, thesis §7.1–7.2) the query is matched only against
+  the prior region and its overlapping neighbours first; global voting follows only when none of
+  them yields a pose. ``Estimate.descriptors_searched`` and ``seconds`` measure what that saves.
 * :func:`nearest_pose`: the database image with most ratio-test matches, its pose returned — the
   floor every method must beat (needs a ``descriptors="members"`` database, which knows each
   descriptor's image).

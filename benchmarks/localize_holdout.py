@@ -9,7 +9,7 @@ it: a mild optimism for region choice, none for descriptors or geometry). Held-o
 grid, 25 cm from their neighbours: easier than the stage's off-grid queries. The true base yaw
 of a rig query is the mean of its images' true yaws minus their offsets (each image has ~1 deg
 of its own yaw error, so a rig is rigid only to ~1 deg); a single-image query is the pose's
-first image, scored against that same mean (so up to ~1 deg of its error is the truth's).
+first image, scored against that image's true yaw.
 
     .venv/bin/python benchmarks/localize_holdout.py /work/main/data/room --settings B.2_k6_e1
 """
@@ -30,7 +30,7 @@ from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.landmarks import LANDMARKS_SCHEMA, observations
 from landmarkdb.localize import (LocalizeParams, Query, full_database, image_poses, k_cover,
                                  localize_full, localize_regions, nearest_pose, random_subset,
-                                 region_database, subset, visibility_rows)
+                                 region_database, subset, summarization_ilp, visibility_rows)
 from landmarkdb.localize.points import PointParams, triangulate
 from landmarkdb.poses_tables import image_index
 
@@ -50,7 +50,7 @@ def _points(obs: pa.Table, features: pa.Table, cams: pa.Table, camera, names) ->
                        qn[img], cn[img], PointParams(**CONFIG["localize"]["points"])).table
 
 
-def _queries(features: pa.Table, cams: pa.Table, held: np.ndarray) -> list[tuple[Query, tuple]]:
+def _queries(features: pa.Table, cams: pa.Table, held: np.ndarray) -> list[tuple[Query, dict]]:
     out = []
     f_img = features.column("image").to_numpy(zero_copy_only=False)
     c_img = cams.column("image").to_pylist()
@@ -65,9 +65,10 @@ def _queries(features: pa.Table, cams: pa.Table, held: np.ndarray) -> list[tuple
             ds.append(desc[at].astype(np.float32))
         r = [c_img.index(n) for n in names]
         yaw = np.radians(np.asarray(cams.column("yaw_deg").take(pa.array(r))) - [0, 90, 180, 270])
-        truth = (cams.column("center_x")[r[0]].as_py(), cams.column("center_y")[r[0]].as_py(),
-                 float(np.degrees(np.arctan2(np.sin(yaw).mean(), np.cos(yaw).mean()))))  # rig's mean heading
-        out.append((Query(tuple(kp), tuple(ds), (0.0, 90.0, 180.0, 270.0)), truth))
+        x, y = cams.column("center_x")[r[0]].as_py(), cams.column("center_y")[r[0]].as_py()
+        rig = float(np.degrees(np.arctan2(np.sin(yaw).mean(), np.cos(yaw).mean())))  # mean heading
+        out.append((Query(tuple(kp), tuple(ds), (0.0, 90.0, 180.0, 270.0)),
+                    {"rig": (x, y, rig), "single": (x, y, float(np.degrees(yaw[0])))}))
     return out
 
 
@@ -93,6 +94,9 @@ def main() -> None:
     ap.add_argument("--settings", nargs="+", default=["B.2_k6_e1"])
     ap.add_argument("--every", type=int, default=10)
     ap.add_argument("--solver", default="planar")
+    ap.add_argument("--descriptors", nargs="+", default=["representative", "members"])
+    ap.add_argument("--ilp-time-limit", type=float, default=30.0)
+    ap.add_argument("--refine-all", action="store_true", help="LocalizeParams.refine_with_all_matches")
     args = ap.parse_args()
     d = args.data
     camera = read_camera(d / "camera.yaml")
@@ -114,39 +118,45 @@ def main() -> None:
     print(f"held-out poses: {len(held)}; members kept {obs.num_rows}; points {points.num_rows} "
           f"({time.perf_counter() - t0:.1f} s)")
     queries = _queries(features, cams, held)
-    params = LocalizeParams(**{**CONFIG["localize"]["localizer"], "solver": args.solver})
+    params = LocalizeParams(**{**CONFIG["localize"]["localizer"], "solver": args.solver,
+                               "refine_with_all_matches": args.refine_all})
+    print(params)
     full = full_database(points, obs)
     ip = image_poses(full, poses)
     print("| method | points | descriptors | MB | R(.25,2) | R(.5,5) | R(5,10) | med m | med deg | fail % | ms |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for protocol, pick in (("rig", lambda q: q), ("single", _single)):
         qs = [pick(q) for q, _ in queries]
-        truths = [t for _, t in queries]
+        truths = [t[protocol] for _, t in queries]
 
         def run(name, db, fn):
             ests = [fn(db, q, np.random.default_rng(i)) for i, q in enumerate(qs)]
             print(_row(f"{protocol} {name}", db, ests, truths), flush=True)
 
         run("nearest", full, lambda db, q, r: nearest_pose(db, ip, q, params))
-        run("full", full, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
+        fulls = {d: full_database(points, obs, d) for d in args.descriptors}
+        for desc, fdb in fulls.items():
+            run(f"full {desc}", fdb, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
         vis_pose, vis_cls = visibility_rows(obs, full)
         for s in [s for s in args.settings if s != "none"]:
             regions = pq.read_table(d / "regions" / f"{s}.parquet")
-            for desc in ("representative", "members"):
+            prior = _prior_regions(regions, held + 1)  # a region of the next grid pose
+            for desc in args.descriptors:
                 rdb = region_database(LANDMARKS_SCHEMA.empty_table(), regions, points, obs, desc, s)
                 run(f"regions {s} {desc}", rdb, lambda db, q, r: localize_regions(db, q, camera, 1.0, params, r))
-                prior = _prior_regions(regions, held + 1)  # a region of the next grid pose
                 ests = [localize_regions(rdb, q, camera, 1.0, params, np.random.default_rng(i), p)
                         for i, (q, p) in enumerate(zip(qs, prior))]
                 print(_row(f"{protocol} online {s} {desc}", rdb, ests, truths)
                       + f" searched {np.mean([e.descriptors_searched for e in ests]):.0f} of "
                         f"{rdb.n_descriptors}", flush=True)
-            n = rdb.n_points
-            k = int(np.median(rdb.regions.size))
-            kc = subset(full, k_cover(vis_pose, vis_cls, n, k), "kcover")
-            run(f"kcover {s}", kc, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
-            rnd = subset(full, random_subset(vis_cls, n, np.random.default_rng(0)), "random")
-            run(f"random {s}", rnd, lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
+            n, k = rdb.n_points, int(np.median(rdb.regions.size))
+            chosen = {"kcover": k_cover(vis_pose, vis_cls, n, k),
+                      "random": random_subset(vis_cls, n, np.random.default_rng(0)),
+                      "ilp": summarization_ilp(vis_pose, vis_cls, n, k, args.ilp_time_limit)}
+            for name, classes in chosen.items():
+                for desc, fdb in fulls.items():
+                    run(f"{name} {s} {desc}", subset(fdb, classes, name),
+                        lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
 
 
 def _prior_regions(regions: pa.Table, poses: np.ndarray) -> list[int]:

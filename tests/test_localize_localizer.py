@@ -99,3 +99,15 @@ def test_nearest_pose_returns_the_best_matching_database_image():
     est = nearest_pose(db, poses, q, LocalizeParams())
     assert est.success and (est.x, est.y) == (2.0, 3.0) and est.yaw_deg == pytest.approx(180.0)
     assert est.n_inliers == 50
+
+
+def test_refine_with_all_matches_uses_the_other_regions_landmarks():
+    rng = np.random.default_rng(11)
+    db = _region_db(rng)
+    q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng, noise_px=1.0)
+    one = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(), np.random.default_rng(0))
+    every = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(refine_with_all_matches=True),
+                             np.random.default_rng(0))
+    assert one.success and every.success and every.region == one.region
+    assert one.n_inliers <= K < every.n_inliers
+    assert np.hypot(every.x - 3.5, every.y - 2.5) < 0.05 and yaw_error(every.yaw_deg, 40.0) < 0.5

@@ -16,6 +16,10 @@
   floor every method must beat (needs a ``descriptors="members"`` database, which knows each
   descriptor's image).
 
+``refine_with_all_matches`` (our addition; off: the thesis's pose from one region's k landmarks)
+re-fits the accepted region pose on every match of the query it explains (other regions'
+landmarks too), with the planar refinement.
+
 Solvers (``LocalizeParams.solver``): ``"planar"`` (``planar``: level camera at known height,
 2-point minimal sample) or ``"pnp"`` (``pnp``: pycolmap 6-DoF, generalized over the rig) where a
 candidate has at least ``pnp_min_matches`` matches, planar below that. A query without a pose is
@@ -32,7 +36,8 @@ import numpy as np
 from ..camera import Camera
 from .database import ImagePoses, LandmarkDatabase
 from .matching import DescriptorIndex, Matches
-from .planar import planar_pose
+from .planar import planar_pose, reprojection
+from .planar import refine as refine_planar
 from .pnp import PoseResult, absolute_pose
 
 SOLVERS = ("planar", "pnp")
@@ -52,6 +57,7 @@ class LocalizeParams:
     max_candidates: int = 10  # region candidates tried before giving up
     exact_match_max: int = 5000  # databases up to this many descriptors: exact 2-NN, else FLANN
     flann_checks: int = 64  # FLANN leaves visited per query descriptor
+    refine_with_all_matches: bool = False  # region pose re-fitted on every match it explains
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
@@ -182,6 +188,22 @@ def _try_regions(db: LandmarkDatabase, corr: _Correspondences, regions: np.ndarr
     return None, -1, tried
 
 
+def _refine_all(db: LandmarkDatabase, corr: _Correspondences, pose: PoseResult, query: Query,
+                camera: Camera, height: float, params: LocalizeParams) -> PoseResult:
+    """The region's pose re-fitted (level camera at ``height``) on every match within the inlier
+    threshold of it, when that is more than the region's own inliers."""
+    offsets = np.radians(np.asarray(query.yaw_offsets_deg, np.float64))[corr.image]
+    xyz = db.xyz[corr.point]
+    start = np.array([pose.centre[0], pose.centre[1], np.radians(pose.yaw_deg)])
+    inl = np.hypot(*reprojection(start, corr.uv, xyz, offsets, camera, height).T) < params.max_error_px
+    if np.count_nonzero(inl) <= np.count_nonzero(pose.inliers):
+        return pose
+    p = refine_planar(start, corr.uv[inl], xyz[inl], offsets[inl], camera, height, params.max_error_px)
+    err = np.hypot(*reprojection(p, corr.uv, xyz, offsets, camera, height).T)
+    return PoseResult(np.array([p[0], p[1], height]), float(np.degrees(p[2]) % 360.0),
+                      err < params.max_error_px)
+
+
 def localize_regions(db: LandmarkDatabase, query: Query, camera: Camera, height: float,
                      params: LocalizeParams, rng: np.random.Generator,
                      prior_region: int | None = None) -> Estimate:
@@ -204,12 +226,16 @@ def localize_regions(db: LandmarkDatabase, query: Query, camera: Camera, height:
             pose, region, more = _try_regions(db, corr, local[1:], query, camera, height, params, rng)
             tried += more
         if pose is not None:
+            if params.refine_with_all_matches:
+                pose = _refine_all(db, corr, pose, query, camera, height, params)
             return _estimate(pose, True, region, n_matches, start, tried, searched)
     corr, _ = _match_query(db, query, params)
     searched += db.n_descriptors
     n_matches += len(corr)
     pose, region, more = _try_regions(db, corr, np.arange(len(db.regions), dtype=np.int64), query,
                                       camera, height, params, rng)
+    if pose is not None and params.refine_with_all_matches:
+        pose = _refine_all(db, corr, pose, query, camera, height, params)
     return _estimate(pose, pose is not None, region, n_matches, start, tried + more, searched)
 
 

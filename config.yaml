@@ -335,8 +335,8 @@ localize:
     min_inliers: 8            # full database and baselines: a pose needs this many inliers
     region_min_inliers: 4     # region database: a candidate needs this many matched landmarks and inliers
     pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
-    ransac_trials: 200        # planar RANSAC's maximum trials
-    max_candidates: 10        # region candidates tried (in vote order) before giving up
+    ransac_trials: 50         # planar RANSAC's maximum trials (2-point samples: 99 % at 30 % inliers)
+    max_candidates: 5         # region candidates tried (in vote order) before giving up
     exact_match_max: 5000     # databases up to this many descriptors: exact 2-NN, else FLANN kd-trees
     flann_checks: 64          # FLANN leaves visited per query descriptor
 

@@ -26,6 +26,7 @@ import yaml
 
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.dataset import read_camera
+from landmarkdb.landmarks import LANDMARKS_SCHEMA
 from landmarkdb.localize import (LandmarkDatabase, LocalizeParams, Regions, full_database, localize_full,
                                  localize_regions, region_database)
 from landmarkdb.localize.queries import read_queries
@@ -68,12 +69,12 @@ def run(data: Path, setting: str, n_queries: int, scales: list[int], max_descrip
                                      queries.offset_deg, queries.query, len(queries.pose))
     rig = [q for q in range(len(query_list)) if queries.protocol[q] == "rig"][:n_queries]
     camera = read_camera(data / "queries" / "camera.yaml")
-    fitted = read_parquet(data / "poses.parquet")
+    fitted = read_parquet(data / "poses" / "ours.parquet")
     height = camera_height(fitted.filter(pc.equal(fitted.column("method"), "ours")))
     members = read_parquet(data / "localization" / "members.parquet")
     points = read_parquet(data / "points.parquet")
     base = {
-        "region": region_database(read_parquet(data / "landmarks" / f"{setting}.parquet"),
+        "region": region_database(LANDMARKS_SCHEMA.empty_table(),
                                   read_parquet(data / "regions" / f"{setting}.parquet"), points, members,
                                   descriptors=loc["descriptors"]),
         "full": full_database(points, members, descriptors=loc["descriptors"]),

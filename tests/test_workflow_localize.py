@@ -47,7 +47,7 @@ def run(tmp_path_factory, tiny_dataset):
 def test_query_set_is_rendered_in_the_dataset_format(run):
     q = read_queries(run / "queries")
     assert q.protocol == ["rig"] * 4 + ["single"] * 3 and q.has_truth
-    files = sorted(p.name for p in (run / "queries" / "images").iterdir())
+    files = sorted(p.name for p in (run / "queries" / "images").iterdir() if not p.name.startswith("."))
     assert files == sorted(q.images) and len(files) == 4 * 4 + 3
     gt = pq.read_table(run / "queries" / "gt" / "cameras.parquet")
     assert sorted(gt.column("image").to_pylist()) == files

@@ -15,6 +15,8 @@ include: "workflow/rules/classes.smk"
 include: "workflow/rules/poses.smk"
 include: "workflow/rules/filter.smk"
 include: "workflow/rules/regions.smk"
+include: "workflow/rules/localize.smk"
+include: "workflow/rules/tracking.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/simulate.smk"
 
@@ -31,6 +33,8 @@ rule all:
         poses_metrics=f"data/{DATASET}/metrics/poses.json",
         filtered=f"data/{DATASET}/visibility_filtered.parquet",
         regions=region_outputs(DATASET),
+        localization=localization_outputs(DATASET),
+        tracking=tracking_outputs(DATASET),
         metrics=f"reports/{DATASET}/metrics.json",
         report=f"reports/{DATASET}/index.html",
 
@@ -77,6 +81,21 @@ rule regions:
     localrule: True
     input:
         region_outputs(DATASET),
+
+
+rule localize:
+    localrule: True
+    input:
+        f"data/{DATASET}/points.parquet",
+        localization_outputs(DATASET),
+        localize_metric_fragments(DATASET),
+
+
+rule tracking:
+    localrule: True
+    input:
+        tracking_outputs(DATASET),
+        tracking_metric_fragments(DATASET),
 
 
 rule report:

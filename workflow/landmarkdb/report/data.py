@@ -33,6 +33,9 @@ class ReportData:
     filter_stats, visibility, visibility_filtered: the filter stage's input and outputs.
     regions:   setting name (``<algorithm>_k<k>_e<eps>``) -> regions/<setting>.parquet.
     benchmarks: benchmark file relative to data/<d>/benchmarks/ -> its ``s`` (wall seconds).
+    queries:   the query set's truth per query (x, y, yaw_deg, protocol; localize stage).
+    localization: per-query table name (localization/<name>.parquet) -> table.
+    tracking:  per-frame table name (tracking/<method>_<trajectory>.parquet) -> table.
     Any table may be None (a stage not run); its section then says so.
     """
 
@@ -48,6 +51,9 @@ class ReportData:
     benchmarks: Mapping[str, float] = field(default_factory=dict)
     connectivity: int = 4
     graph: dict | None = None  # position graph settings (pose_graph.PositionGraph); None: the grid
+    queries: pa.Table | None = None
+    localization: Mapping[str, pa.Table] = field(default_factory=dict)
+    tracking: Mapping[str, pa.Table] = field(default_factory=dict)
 
     def grid(self) -> PoseGrid:
         """The poses on their grid, or (without grid indices) as single cells of a fine raster of

@@ -354,12 +354,16 @@ localize:
     max_size_ratio: 1.5       # largest ratio of two kept members' metric keypoint sizes
     min_members: 2            # fewest kept members of a triangulated class
     min_triangulation_deg: 1.0  # the kept rays must span at least this angle (deg; else no depth)
-  settings: all               # region settings localized (all, or a list of names <algorithm>_k<k>_e<eps>
-                              # of the regions grid): each costs one job of 5 x (number of queries) localizations
-  descriptors: members        # descriptors a landmark keeps, in every database: members (one per
+  settings: [B.2_k6_e1, B.2_k10_e1, SC+LS_k6_e1, SC+LS_k10_e1]
+                              # region settings localized (all, or a list of names <algorithm>_k<k>_e<eps>
+                              # of the regions grid; names not in the grid are skipped): each costs one job
+                              # of 5 x (number of queries) localizations, so the default run takes four
+  descriptors: representative # descriptors a landmark keeps, in every database: members (one per
                               # retained class member: the point seen from every database viewpoint,
                               # so an off-grid query finds one taken nearby) or representative (one
-                              # per class, the thesis's model feature: smallest)
+                              # per class, the thesis's model feature: smallest; on room's held-out poses it
+                              # localized better in every database, e.g. single images in the full one
+                              # 83 % against 60 % at (0.5 m, 5 deg), and matched ~10x faster)
   seed: 0                     # seeds RANSAC (per query) and the random baseline
   ilp_time_limit_s: 60        # HiGHS time limit of the summarization ILP baseline (s)
   localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)

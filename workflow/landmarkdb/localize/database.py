@@ -114,7 +114,8 @@ def _member_descriptors(members: pa.Table, point_id: np.ndarray
     points."""
     cls = np.asarray(members.column("class"), dtype=np.int64)
     row = np.searchsorted(point_id, cls)
-    hit = (row < len(point_id)) & (point_id[np.minimum(row, len(point_id) - 1)] == cls)
+    hit = (row < len(point_id)) & (point_id[np.minimum(row, len(point_id) - 1)] == cls) \
+        if len(point_id) else np.zeros(len(cls), dtype=bool)
     idx = np.flatnonzero(hit)
     desc = descriptor_matrix(members.take(pa.array(idx)))
     image = members.column("image").to_numpy(zero_copy_only=False)[idx].astype(str)

@@ -44,6 +44,7 @@ def _fitted():
     cols |= {c: [0.0] * n for c in ("qx_cam_from_world", "qy_cam_from_world", "qz_cam_from_world",
                                      "center_y", "center_z")}
     cols["center_x"] = [float(i[1]) for i in images]
+    cols["registered"] = [True] * n
     return pa.table(cols)
 
 

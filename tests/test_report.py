@@ -103,7 +103,8 @@ def test_full_report_shows_every_section_with_its_numbers(full):
 def test_full_report_embeds_every_named_figure(full):
     data, report = full
     expected = {"keypoints", "poses_per_class", "pose_fit", "region_sizes", "visibility_regions",
-                "stage_times", "localization_recall", "localization_failures"} | {
+                "stage_times", "localization_recall", "localization_failures",
+                "tracking_errors", "tracking_paths"} | {
         f"decomposition_{s}" for s in data.regions}
     assert set(report.figures) == expected
     embedded = _embedded(report.html)

@@ -73,9 +73,12 @@ def main(snakemake):
 
     if snakemake.rule == "localize_full":
         write(out.full, "full", full, run("full", full, full_solver))
-        images = image_poses(full, db_poses)
-        write(out.nearest, "nearest", full,
-              run("nearest", full, lambda db, q: nearest_pose(db, images, query_list[q], params)))
+        # retrieval votes for database images: it needs every member's descriptor and image
+        members_db = full if cfg["descriptors"] == "members" else full_database(
+            points, members, descriptors="members", name="nearest")
+        images = image_poses(members_db, db_poses)
+        write(out.nearest, "nearest", members_db,
+              run("nearest", members_db, lambda db, q: nearest_pose(db, images, query_list[q], params)))
         return
 
     setting = snakemake.wildcards.setting

@@ -130,6 +130,8 @@ def _representatives(members: pa.Table, point_id: np.ndarray) -> np.ndarray:
     ends = np.searchsorted(row[order], np.arange(len(point_id)), side="right")
     if np.any(ends == starts):
         raise ValueError(f"{np.count_nonzero(ends == starts)} point(s) without a member descriptor")
+    if not len(point_id):
+        return np.zeros((0, desc.shape[1]), np.float32)
     return np.stack([representative(desc[order[s:e]]) for s, e in zip(starts, ends)]).astype(np.float32)
 
 

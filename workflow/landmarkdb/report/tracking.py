@@ -100,8 +100,9 @@ def tracking_section(data: ReportData) -> tuple[h.Section, Figures]:
     trk = data.metrics.get("tracking")
     figs: Figures = {name: fg.png(fg.message("no tracking")) for name in FIGURES}
     if not trk:
-        return h.Section("tracking", "Tracking a moving robot",
-                         h.note("No trajectory (data/<dataset>/trajectories/): nothing was tracked.")), figs
+        body = h.note("No trajectory (data/<dataset>/trajectories/): nothing was tracked.") + "".join(
+            h.figure(png, name, "nothing tracked") for name, png in figs.items())
+        return h.Section("tracking", "Tracking a moving robot", body), figs
     p = trk["protocol"]
     parts = [h.paragraph(
         "Every tracker starts with the pose unknown (MCL: particles uniform over the free floor; EKF: "

@@ -258,17 +258,27 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     n, after_report = settings(cfg), {"metrics": 1, "report_html": 1, "all": 1}
     seed = cfg["regions"]["seed"] + 1
     regions_seed = ("--configfile", overlay(tmp_path / "rs.yaml", {"regions": {"seed": seed}}))
-    assert planned(root, *regions_seed, *TINY) == {"decompose": n, "landmarks": n, **after_report}
+    # the decompositions (those of the regions grid, plus any a tracking database names) and what
+    # is made from them: landmark and tracking databases, localization, metrics, report
+    plan = planned(root, *regions_seed, *TINY)
+    assert set(plan) <= {"decompose", "landmarks", "localize_setting", "localize_metrics",
+                         "tracking_database", "tracking_metrics", *after_report}, plan
+    assert plan["decompose"] >= n and plan["landmarks"] >= n and plan["metrics"] == 1
     seed = cfg["poses"]["seed"] + 1
     poses_seed = ("--configfile", overlay(tmp_path / "ps.yaml", {"poses": {"seed": seed}}))
-    assert planned(root, *poses_seed, *TINY) == {
-        "poses_colmap_database": 1, "poses_ours": 1, "poses_colmap_map": 2, "poses_gather": 1,
-        "landmarks": n, **after_report}
+    plan = planned(root, *poses_seed, *TINY)
+    fitting = {"poses_colmap_database": 1, "poses_ours": 1, "poses_refine": 1, "poses_colmap_map": 2,
+               "poses_gather": 1}
+    assert {r: plan.get(r) for r in fitting} == fitting
+    assert plan["landmarks"] >= n and "decompose" not in plan  # the decompositions need no poses
+    assert not set(plan) & {"render_dataset", "features_chunk", "classes_match", "poses_pairs",
+                            "filter_visibility", "render_queries", "query_features"}, plan
     before = sha256s(root)
     run = snakemake(root, "poses", "--cores", "2", *poses_seed, *TINY)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     after = sha256s(root)
     changed = {f for f in before if before[f] != after[f]}
-    assert changed == {"poses/ours.parquet", "poses/colmap_incremental.parquet",
-                       "poses/colmap_global.parquet", "poses.parquet"}
+    assert changed == {"poses/ours.parquet", "poses/ours_refined.parquet",
+                       "poses/colmap_incremental.parquet", "poses/colmap_global.parquet",
+                       "poses.parquet"}
     assert read_provenance(root / DATA / "poses/ours.parquet")["params"]["seed"] == seed

@@ -8,7 +8,6 @@ of the very same workflow.
 from __future__ import annotations
 
 import glob
-import hashlib
 import os
 import re
 import shutil
@@ -22,6 +21,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
+from conftest import fingerprint
 from landmarkdb.artifacts import DIGEST_KEY, checksum, read_provenance
 
 DATA = "data/room-tiny"
@@ -55,13 +55,14 @@ def snakemake(root: Path, *args: str, timeout: int = 900) -> subprocess.Complete
 
 
 def sha256s(root: Path, pattern: str = "**/*.parquet") -> dict[str, str]:
-    """SHA-256 of every non-hidden file matching ``pattern`` under data/room-tiny."""
+    """Fingerprint (SHA-256 of the bytes, timing columns aside: conftest.fingerprint) of every
+    non-hidden file matching ``pattern`` under data/room-tiny."""
     base = root / DATA
     out = {}
     for f in sorted(base.glob(pattern)):
         rel = f.relative_to(base)
         if f.is_file() and not any(part.startswith(".") for part in rel.parts):
-            out[rel.as_posix()] = hashlib.sha256(f.read_bytes()).hexdigest()
+            out[rel.as_posix()] = fingerprint(f)
     return out
 
 
@@ -222,9 +223,14 @@ def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cf
     min_poses = 4
     assert min_poses != cfg["filter"]["min_poses"]
     change = ("--configfile", overlay(tmp_path / "filter.yaml", {"filter": {"min_poses": min_poses}}))
-    downstream = {"filter_visibility": 1, "decompose": n, "landmarks": n, "metrics": 1,
-                  "report_html": 1, "all": 1}
-    assert planned(root, *change, *TINY) == downstream
+    downstream = planned(root, *change, *TINY)
+    # the decompositions (the grid's, plus any a tracking database names), what is made from them
+    # (landmark and tracking databases, localization), metrics and report; nothing upstream
+    assert set(downstream) <= {"filter_visibility", "decompose", "landmarks", "localize_setting",
+                               "localize_metrics", "tracking_database", "tracking_metrics",
+                               "metrics", "report_html", "all"}, downstream
+    assert downstream["filter_visibility"] == 1
+    assert downstream["decompose"] == downstream["landmarks"] >= n
 
     r = cfg["regions"]
     setting = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
@@ -246,7 +252,8 @@ def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cf
         pq.read_table(tiny_run / DATA / "filter_stats.parquet")), "the filter should decide differently"
     regions = read_provenance(data / "regions" / f"{setting}.parquet")
     assert regions["inputs"]["visibility"]["sha256"] == checksum(data / "visibility_filtered.parquet")
-    rest = {**downstream, "filter_visibility": 0, "decompose": n - 1, "landmarks": n - 1}
+    rest = {**downstream, "filter_visibility": 0, "decompose": downstream["decompose"] - 1,
+            "landmarks": downstream["landmarks"] - 1}
     assert planned(root, *change, *TINY) == {r: n for r, n in rest.items() if n}
 
 

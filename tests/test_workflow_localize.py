@@ -27,7 +27,7 @@ OVERLAY = {
     "classes": {"blocks": 1},
     "filter": {"min_poses": 1, "block": 1, "trim_min_neighbours": 0},
     "regions": {"algorithms": ["B.2"], "k": [4], "eps": [0]},
-    "localize": {"queries": {"counts": {"room-tiny": {"poses": 4, "single": 3}}}},
+    "localize": {"queries": {"counts": {"room-tiny": {"poses": 4, "single": 3}}}, "settings": [SETTING]},
 }
 METHODS = ["full", "nearest"] + [f"{m}_{SETTING}" for m in ("regions", "online", "kcover", "random", "ilp")]
 

@@ -30,6 +30,7 @@ import pyarrow as pa
 import yaml
 
 from ..capture import cameras_table
+from ..dataset import read_text
 from ..errors import InputError
 
 FRAME_COLUMNS = ("frame", "x", "y", "yaw_deg", "odo_dx", "odo_dy", "odo_dyaw_deg")
@@ -133,7 +134,7 @@ def read_recording(folder: str | os.PathLike) -> Recording:
     fpath = root / "frames.csv"
     if not fpath.is_file():
         raise InputError(fpath, "file not found")
-    with open(fpath, newline="") as fh:
+    with io.StringIO(read_text(fpath), newline="") as fh:  # UTF-8 with or without BOM, else a message
         reader = csv.DictReader(fh)
         missing = [c for c in FRAME_COLUMNS if c not in (reader.fieldnames or [])]
         if missing:
@@ -155,7 +156,7 @@ def read_recording(folder: str | os.PathLike) -> Recording:
     ipath = root / "images.csv"
     if not ipath.is_file():
         raise InputError(ipath, "file not found")
-    with open(ipath, newline="") as fh:
+    with io.StringIO(read_text(ipath), newline="") as fh:  # UTF-8 with or without BOM, else a message
         reader = csv.DictReader(fh)
         missing = [c for c in IMAGE_COLUMNS if c not in (reader.fieldnames or [])]
         if missing:

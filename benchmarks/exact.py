@@ -3,12 +3,16 @@
 The optimum is solved on the original instance (eps-covered sets of valid regions), not the
 eps-reduced one.
 
-For each window side and setting, windows centred on a random pose of the first ``--worlds``
-worlds (as in the ``simulate`` target) are solved at k = 4, eps = 1, delta = 0 with a MILP time
-limit; printed per window: poses, candidates, seconds of the candidate search and of the MILP,
-status and optimum, and every algorithm's regions on the same window.
+For each window side and setting, windows centred on a random pose of worlds ``--first-world``
+on (as in the ``simulate`` target; 1000+ are held out) are solved at k = 4, eps = 1 and each of
+``--deltas`` (0: complete cover; δ > 0: bounded holes, every hole ≤ δ poses, by lazy hole cuts)
+with a MILP time limit; printed per window: poses, candidates, seconds of the candidate search and
+of the MILP, status and optimum, and every algorithm's regions on the same window (bounded holes at
+the same δ); then per setting and δ the mean optimum and each algorithm's mean ratio to it on the
+proven windows.
 
     .venv/bin/python benchmarks/exact.py --sides 16 24 32 --worlds 4 [--time-limit 60]
+    .venv/bin/python benchmarks/exact.py --sides 20 --worlds 8 --first-world 1000 --deltas 0 3 9
 """
 
 from __future__ import annotations
@@ -19,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from landmarkdb.decomposition import decompose
+from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.decomposition.exact import solve_exact
 from landmarkdb.sim_runs import algorithm_rng, warm_up, window
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
@@ -33,28 +37,46 @@ def main() -> None:
     ap.add_argument("--worlds", type=int, default=4)
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--settings", nargs="*", help="setting names (default: all)")
+    ap.add_argument("--first-world", type=int, default=0)
+    ap.add_argument("--deltas", type=int, nargs="+", default=[0])
     args = ap.parse_args()
     sim = yaml.safe_load((ROOT / "config.yaml").read_text())["simulate"]
     settings = settings_from_config(sim)
     algorithms = sim["algorithms"]
     warm_up(algorithms, sim["k"], sim["eps"])
-    print("| side | setting | world | poses | candidates | search s | MILP s | status | optimum | "
-          + " | ".join(algorithms) + " |")
-    print("|---" * (9 + len(algorithms)) + "|")
+    print("| side | setting | world | delta | poses | candidates | search s | MILP s | status "
+          "| optimum | " + " | ".join(algorithms) + " |")
+    print("|---" * (10 + len(algorithms)) + "|")
+    ratios: dict[tuple, list] = {}
     for side in args.sides:
         for name in args.settings or settings:
             p = settings[name]
-            for w in range(args.worlds):
+            for w in range(args.first_world, args.first_world + args.worlds):
                 world, geo = generate_world(p, world_rng(sim["seed"], p.setting, w))
                 rng = np.random.default_rng([sim["seed"], p.setting, w, 0])  # as sim_runs.optimum_rows
                 sub = window(world, geo.grid_ij, side, rng)
-                res = solve_exact(sub, sim["k"], sim["eps"], time_limit=args.time_limit)
-                counts = [len(decompose(sub, a, sim["k"], sim["eps"], 0,
-                                        rng=algorithm_rng(sim["seed"], p.setting, w, i)))
-                          for i, a in enumerate(algorithms)]
-                print(f"| {side} | {name} | {w} | {sub.n_poses} | {res.candidates} "
-                      f"| {res.candidate_seconds:.1f} | {res.milp_seconds:.1f} | {res.status} "
-                      f"| {res.regions} | " + " | ".join(map(str, counts)) + " |", flush=True)
+                for delta in args.deltas:
+                    res = solve_exact(sub, sim["k"], sim["eps"], time_limit=args.time_limit,
+                                      delta=delta)
+                    counts = [len(decompose(sub, a, sim["k"], sim["eps"], delta, phi=sim["phi"],
+                                            rng=algorithm_rng(sim["seed"], p.setting, w, i)))
+                              for i, a in enumerate(algorithms)]
+                    if res.decomposition is not None and check_decomposition(
+                            sub, res.decomposition, sim["k"], sim["eps"], delta):
+                        raise RuntimeError(f"invalid MILP decomposition: {name} world {w}")
+                    if res.status == "optimal":
+                        ratios.setdefault((side, name, delta), []).append(
+                            [res.regions, *[c / max(res.regions, 1) for c in counts]])
+                    print(f"| {side} | {name} | {w} | {delta} | {sub.n_poses} | {res.candidates} "
+                          f"| {res.candidate_seconds:.1f} | {res.milp_seconds:.1f} | {res.status} "
+                          f"| {res.regions} | " + " | ".join(map(str, counts)) + " |", flush=True)
+    print("\nproven windows: mean optimum, then each algorithm's mean regions / optimum")
+    print("| side | setting | delta | windows | optimum | " + " | ".join(algorithms) + " |")
+    print("|---" * (5 + len(algorithms)) + "|")
+    for (side, name, delta), rs in ratios.items():
+        m = np.mean(rs, axis=0)
+        print(f"| {side} | {name} | {delta} | {len(rs)} | {m[0]:.1f} | "
+              + " | ".join(f"{x:.3f}" for x in m[1:]) + " |")
 
 
 if __name__ == "__main__":

@@ -12,12 +12,13 @@ from decomposition_worlds import figure_3_1, figure_3_2, figure_4_1, path_world,
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from landmarkdb.decomposition import ALGORITHMS, check_decomposition, coverage, decompose
+from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
+                                      largest_hole)
 from landmarkdb.decomposition.exact import candidate_regions, not_dominated, solve_exact
 from landmarkdb.decomposition.incidence import Incidence, area, components
 from landmarkdb.errors import InputError
 from landmarkdb.pose_graph import grid_adjacency
-from landmarkdb.world import World
+from landmarkdb.world import Decomposition, World
 
 
 def _brute_force(world, k) -> set[frozenset[int]]:
@@ -115,3 +116,42 @@ def test_eps_optimum_is_solved_on_the_original_instance():
     assert check_decomposition(world, res.decomposition, k=4, eps=1) == []
     assert coverage(world, res.decomposition, k=4, eps=1) == 1.0
     assert len(decompose(world, "B.2", k=4, eps=1)) == 2  # the reduction's answer
+
+
+def _staircase():
+    """20 poses on a path, pose i sees features i..i+4: with k = 4 a region is at most 2 poses."""
+    return path_world([set(range(i, i + 5)) for i in range(20)])
+
+
+def test_bounded_optimum_of_the_staircase_is_five_regions():
+    # 4 regions of <= 2 poses leave >= 12 poses in <= 5 gaps, one of them > 2; 5 regions suffice
+    world = _staircase()
+    res = solve_exact(world, k=4, delta=2)
+    assert res.status == "optimal" and res.regions == 5
+    assert check_decomposition(world, res.decomposition, k=4, delta=2) == []
+    assert solve_exact(world, k=4, delta=19).regions == 1  # one region leaves an 18-pose hole
+    assert solve_exact(world, k=4, delta=20).regions == 0
+
+
+def _brute_bounded(world, k, eps, delta) -> int:
+    """Fewest candidate regions whose ε-covered sets leave every hole ≤ δ, by enumeration."""
+    regions, _ = candidate_regions(world, k)
+    for size in range(len(regions) + 1):
+        for subset in itertools.combinations(regions, size):
+            dec = Decomposition(list(subset), [np.zeros(0, dtype=np.int64)] * size)
+            if largest_hole(world, dec, k, eps) <= delta:
+                return size
+    raise AssertionError("no cover")
+
+
+@settings(max_examples=15, deadline=None)
+@given(world=worlds(max_side=5, max_features=8), k=st.integers(1, 2), eps=st.integers(0, 1),
+       delta=st.integers(1, 4))
+def test_bounded_optimum_matches_brute_force_and_beats_every_algorithm(world, k, eps, delta):
+    res = solve_exact(world, k, eps, time_limit=20, delta=delta)
+    assert res.status == "optimal"
+    assert check_decomposition(world, res.decomposition, k, eps, delta) == []
+    if len(candidate_regions(world, k)[0]) <= 12:
+        assert res.regions == _brute_bounded(world, k, eps, delta)
+    for name in ALGORITHMS:
+        assert res.regions <= len(decompose(world, name, k, eps, delta, rng=0)), name

@@ -27,8 +27,19 @@ optimum: there a region is connected in the *eroded* sense, and one valid region
 MILP. Minimise Σ x_c subject to Σ_{c : v ∈ C(c)} x_c ≥ 1 for every k-coverable pose v (|F̃_v| ≥ k;
 such a v is always coverable: N_ε(v) lies in a component of the area of k features of F̃_v), x
 binary (``scipy.optimize.milp``, HiGHS) with a time limit; the status says honestly whether the
-optimum was proven. This is the δ = 0 problem (a complete cover of V_k): holes are not allowed, so
-the optimum is comparable with every algorithm run at δ = 0.
+optimum was proven. At δ = 0 this is a complete cover of V_k, comparable with every algorithm run
+at δ = 0.
+
+Bounded holes (δ > 0, ``holes.py``): every connected component of uncovered poses of V_k (in the
+pose graph induced on V_k) has ≤ δ poses, i.e. every connected S ⊆ V_k with |S| = δ + 1 has a
+covered pose. With z_v ≤ Σ_{c : v ∈ C(c)} x_c (z_v ∈ [0, 1]: "v is covered") the constraints are
+Σ_{v ∈ S} z_v ≥ 1 for all such S: far too many to list (δ = 9 on a grid: ~36 000 per pose), so
+they are added lazily (``_hole_cuts``): start with one BFS-grown S per pose, solve, and for every
+hole of the solution with > δ poses add one S per pose of it grown by BFS inside the hole (every
+pose of such an S is uncovered, so the solution violates it); repeat until no hole exceeds δ. Each
+round solves a relaxation of the full problem, so its optimum (or HiGHS's dual bound) is a lower
+bound, and a round whose proven optimum has no hole > δ is the optimum. The dominance rules above
+still hold: a larger covered set only shrinks holes.
 """
 
 from __future__ import annotations
@@ -45,8 +56,8 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 from ..errors import InputError
 from ..world import Decomposition, World
 from . import _kernels
-from .incidence import Incidence, canonical_visibility, flatten
-from .params import check_eps, check_k
+from .incidence import Incidence, canonical_visibility, components, flatten
+from .params import check_delta, check_eps, check_k
 from .reduction import shrink_regions, shrink_visibility
 
 _KEY = types.UniTuple(types.uint64, 2)
@@ -282,11 +293,13 @@ def _landmark(common: np.ndarray, area_sizes: np.ndarray, k: int) -> np.ndarray:
 
 
 def solve_exact(
-    world: World, k: int, eps: int = 0, time_limit: float = 60.0, node_limit: int = 2_000_000
+    world: World, k: int, eps: int = 0, time_limit: float = 60.0, node_limit: int = 2_000_000,
+    delta: int = 0,
 ) -> ExactResult:
-    """A minimum complete ε-overlapping decomposition of the k-coverable poses (δ = 0), solved on
-    the original instance (module docstring)."""
-    k, eps = check_k(k), check_eps(eps)
+    """A minimum ε-overlapping decomposition of the k-coverable poses, complete (δ = 0) or with
+    every hole ≤ δ poses (δ > 0, lazy hole cuts), solved on the original instance (module
+    docstring). ``time_limit`` is the MILP budget in seconds over all rounds."""
+    k, eps, delta = check_k(k), check_eps(eps), check_delta(delta)
     if not time_limit > 0:
         raise InputError("time_limit", f"must be > 0 seconds, got {time_limit!r}")
 
@@ -304,16 +317,14 @@ def solve_exact(
     cover = sp.csr_array((np.ones(len(flat)), flat, ptr), shape=(len(cands), inc.n_poses)).T.tocsr()
     rows = np.flatnonzero(need)
     start = time.perf_counter()
-    res = milp(np.ones(len(cands)), integrality=np.ones(len(cands)), bounds=Bounds(0, 1),
-               constraints=LinearConstraint(cover[rows], lb=1, ub=np.inf),
-               options={"time_limit": float(time_limit), "disp": False})
+    if delta == 0:
+        status, x, bound = _milp_cover(cover[rows], time_limit)
+    else:
+        status, x, bound = _milp_bounded(inc, cover, rows, delta, time_limit)
     milp_s = time.perf_counter() - start
-    bound = getattr(res, "mip_dual_bound", None)
-    if res.status not in (0, 1):
-        raise RuntimeError(f"HiGHS failed on a feasible set cover: status {res.status}, {res.message}")
-    if res.x is None:
-        return ExactResult(None, "no solution in time", None, bound, len(cands), cand_s, milp_s)
-    chosen = np.flatnonzero(res.x > 0.5)
+    if x is None:
+        return ExactResult(None, status, None, bound, len(cands), cand_s, milp_s)
+    chosen = np.flatnonzero(x > 0.5)
     area_sizes = inc.area_sizes
     regions, features = [], []
     for c in chosen:
@@ -322,9 +333,94 @@ def solve_exact(
             _kernels.common_of(region.astype(np.int32), inc.vis_ptr, inc.vis_idx), dtype=np.int64)
         regions.append(region)
         features.append(_landmark(common, area_sizes, k))
-    status = "optimal" if res.status == 0 else "time limit"
     return ExactResult(Decomposition(regions, features), status, len(regions), bound, len(cands),
                        cand_s, milp_s)
+
+
+def _solve(c: np.ndarray, integrality: np.ndarray, constraints: list, time_limit: float):
+    res = milp(c, integrality=integrality, bounds=Bounds(0, 1), constraints=constraints,
+               options={"time_limit": float(time_limit), "disp": False})
+    if res.status not in (0, 1):
+        raise RuntimeError(f"HiGHS failed on a feasible set cover: status {res.status}, {res.message}")
+    return res
+
+
+def _milp_cover(a: sp.csr_array, time_limit: float) -> tuple[str, np.ndarray | None, float | None]:
+    """(status, x, dual bound) of min Σ x subject to a x ≥ 1, x binary. Without a bound from the
+    MILP in time, the bound is the LP relaxation's optimum rounded up (a valid lower bound too)."""
+    start = time.perf_counter()
+    constraints = [LinearConstraint(a, lb=1, ub=np.inf)]
+    res = _solve(np.ones(a.shape[1]), np.ones(a.shape[1]), constraints, time_limit)
+    bound = getattr(res, "mip_dual_bound", None)
+    if bound is None or not np.isfinite(bound):
+        lp = _solve(np.ones(a.shape[1]), np.zeros(a.shape[1]), constraints,
+                    max(time_limit - (time.perf_counter() - start), 1.0))
+        bound = float(np.ceil(lp.fun - 1e-6)) if lp.status == 0 else None
+    if res.x is None:
+        return "no solution in time", None, bound
+    return ("optimal" if res.status == 0 else "time limit"), res.x, bound
+
+
+def _milp_bounded(inc: Incidence, cover: sp.csr_array, rows: np.ndarray, delta: int,
+                  time_limit: float) -> tuple[str, np.ndarray | None, float | None]:
+    """(status, x, dual bound) of the bounded-holes MILP with lazy hole cuts (module docstring).
+
+    Variables: x (candidates, binary), then z (poses of ``rows``, continuous). The status is
+    "optimal" only when a proven round has no hole > δ; otherwise the last round's bound (a lower
+    bound on the optimum) and, if that round's solution satisfies the bound, that solution.
+    """
+    n_c, n_z = cover.shape[1], len(rows)
+    z_of = np.full(inc.n_poses, -1, dtype=np.int64)
+    z_of[rows] = np.arange(n_z)
+    link = sp.hstack([-cover[rows], sp.identity(n_z, format="csr")]).tocsr()  # z - Σx ≤ 0
+    cuts = _hole_cuts(inc, rows, rows, delta)
+    c = np.r_[np.ones(n_c), np.zeros(n_z)]
+    integrality = np.r_[np.ones(n_c), np.zeros(n_z)]
+    deadline = time.perf_counter() + time_limit
+    seen = {s.tobytes() for s in cuts}
+    while True:
+        ptr, flat = flatten(cuts)
+        a_cut = sp.csr_array((np.ones(len(flat)), z_of[flat], ptr), shape=(len(cuts), n_z))
+        a_cut = sp.hstack([sp.csr_array((len(cuts), n_c)), a_cut]).tocsr()
+        left = deadline - time.perf_counter()
+        res = _solve(c, integrality, [LinearConstraint(link, -np.inf, 0),
+                                      LinearConstraint(a_cut, 1, np.inf)], max(left, 1.0))
+        bound = getattr(res, "mip_dual_bound", None)
+        if res.x is None:
+            return "no solution in time", None, bound
+        x = res.x[:n_c]
+        open_ = rows[cover[rows] @ (x > 0.5) == 0]
+        big = [h for h in components(inc, open_) if len(h) > delta]
+        if not big:
+            return ("optimal" if res.status == 0 else "time limit"), x, bound
+        new = [s for h in big for s in _hole_cuts(inc, h, h, delta) if s.tobytes() not in seen]
+        if res.status != 0 or time.perf_counter() >= deadline or not new:
+            return "time limit", None, bound
+        seen.update(s.tobytes() for s in new)
+        cuts += new
+
+
+def _hole_cuts(inc: Incidence, inside: np.ndarray, starts: np.ndarray, delta: int
+               ) -> list[np.ndarray]:
+    """One connected set of δ + 1 poses of ``inside`` per pose of ``starts`` (its first δ + 1
+    poses in BFS order within G[inside], smallest id first), sorted and distinct; poses whose
+    component of G[inside] has ≤ δ poses give none."""
+    mask = np.zeros(inc.n_poses, dtype=bool)
+    mask[inside] = True
+    out: dict[bytes, np.ndarray] = {}
+    for v in starts:
+        order, head, seen = [int(v)], 0, {int(v)}
+        while head < len(order) and len(order) <= delta:
+            u = order[head]
+            head += 1
+            for w in inc.adj_idx[inc.adj_ptr[u]:inc.adj_ptr[u + 1]]:
+                if mask[w] and int(w) not in seen:
+                    seen.add(int(w))
+                    order.append(int(w))
+        if len(order) > delta:
+            s = np.sort(np.asarray(order[:delta + 1], dtype=np.int64))
+            out.setdefault(s.tobytes(), s)
+    return list(out.values())
 
 
 def _columns(world: World, regions: list[np.ndarray], eps: int, need: np.ndarray

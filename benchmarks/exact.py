@@ -45,8 +45,8 @@ def main() -> None:
     algorithms = sim["algorithms"]
     warm_up(algorithms, sim["k"], sim["eps"])
     print("| side | setting | world | delta | poses | candidates | search s | MILP s | status "
-          "| optimum | " + " | ".join(algorithms) + " |")
-    print("|---" * (10 + len(algorithms)) + "|")
+          "| optimum | bound | " + " | ".join(algorithms) + " |")
+    print("|---" * (11 + len(algorithms)) + "|")
     ratios: dict[tuple, list] = {}
     for side in args.sides:
         for name in args.settings or settings:
@@ -69,7 +69,8 @@ def main() -> None:
                             [res.regions, *[c / max(res.regions, 1) for c in counts]])
                     print(f"| {side} | {name} | {w} | {delta} | {sub.n_poses} | {res.candidates} "
                           f"| {res.candidate_seconds:.1f} | {res.milp_seconds:.1f} | {res.status} "
-                          f"| {res.regions} | " + " | ".join(map(str, counts)) + " |", flush=True)
+                          f"| {res.regions} | {res.bound if res.bound is None else round(res.bound, 1)} | "
+                          + " | ".join(map(str, counts)) + " |", flush=True)
     print("\nproven windows: mean optimum, then each algorithm's mean regions / optimum")
     print("| side | setting | delta | windows | optimum | " + " | ".join(algorithms) + " |")
     print("|---" * (5 + len(algorithms)) + "|")

@@ -32,8 +32,8 @@ at δ = 0.
 
 Bounded holes (δ > 0, ``holes.py``): every connected component of uncovered poses of V_k (in the
 pose graph induced on V_k) has ≤ δ poses, i.e. every connected S ⊆ V_k with |S| = δ + 1 has a
-covered pose. With z_v ≤ Σ_{c : v ∈ C(c)} x_c (z_v ∈ [0, 1]: "v is covered") the constraints are
-Σ_{v ∈ S} z_v ≥ 1 for all such S: far too many to list (δ = 9 on a grid: ~36 000 per pose), so
+covered pose: Σ_{c : C(c) ∩ S ≠ ∅} x_c ≥ 1 for all such S, a set-cover row per S (δ = 0: the
+rows above). They are far too many to list (δ = 9 on a grid: ~36 000 per pose), so
 they are added lazily (``_hole_cuts``): start with one BFS-grown S per pose, solve, and for every
 hole of the solution with > δ poses add one S per pose of it grown by BFS inside the hole (every
 pose of such an S is uncovered, so the solution violates it); repeat until no hole exceeds δ. Each
@@ -365,36 +365,27 @@ def _milp_bounded(inc: Incidence, cover: sp.csr_array, rows: np.ndarray, delta: 
                   time_limit: float) -> tuple[str, np.ndarray | None, float | None]:
     """(status, x, dual bound) of the bounded-holes MILP with lazy hole cuts (module docstring).
 
-    Variables: x (candidates, binary), then z (poses of ``rows``, continuous). The status is
-    "optimal" only when a proven round has no hole > δ; otherwise the last round's bound (a lower
-    bound on the optimum) and, if that round's solution satisfies the bound, that solution.
+    A cut S reads Σ_{c : C(c) ∩ S ≠ ∅} x_c ≥ 1, a set-cover row. The status is "optimal" only
+    when a proven round has no hole > δ; otherwise the last round's bound (a lower bound on the
+    optimum) and, if that round's solution satisfies the bound, that solution.
     """
-    n_c, n_z = cover.shape[1], len(rows)
-    z_of = np.full(inc.n_poses, -1, dtype=np.int64)
-    z_of[rows] = np.arange(n_z)
-    link = sp.hstack([-cover[rows], sp.identity(n_z, format="csr")]).tocsr()  # z - Σx ≤ 0
     cuts = _hole_cuts(inc, rows, rows, delta)
-    c = np.r_[np.ones(n_c), np.zeros(n_z)]
-    integrality = np.r_[np.ones(n_c), np.zeros(n_z)]
-    deadline = time.perf_counter() + time_limit
     seen = {s.tobytes() for s in cuts}
+    deadline = time.perf_counter() + time_limit
     while True:
         ptr, flat = flatten(cuts)
-        a_cut = sp.csr_array((np.ones(len(flat)), z_of[flat], ptr), shape=(len(cuts), n_z))
-        a_cut = sp.hstack([sp.csr_array((len(cuts), n_c)), a_cut]).tocsr()
-        left = deadline - time.perf_counter()
-        res = _solve(c, integrality, [LinearConstraint(link, -np.inf, 0),
-                                      LinearConstraint(a_cut, 1, np.inf)], max(left, 1.0))
-        bound = getattr(res, "mip_dual_bound", None)
-        if res.x is None:
-            return "no solution in time", None, bound
-        x = res.x[:n_c]
+        members = sp.csr_array((np.ones(len(flat)), flat, ptr),
+                               shape=(len(cuts), inc.n_poses))
+        a = (members @ cover).astype(bool).astype(np.float64)
+        status, x, bound = _milp_cover(sp.csr_array(a), max(deadline - time.perf_counter(), 1.0))
+        if x is None:
+            return status, None, bound
         open_ = rows[cover[rows] @ (x > 0.5) == 0]
         big = [h for h in components(inc, open_) if len(h) > delta]
         if not big:
-            return ("optimal" if res.status == 0 else "time limit"), x, bound
+            return status, x, bound
         new = [s for h in big for s in _hole_cuts(inc, h, h, delta) if s.tobytes() not in seen]
-        if res.status != 0 or time.perf_counter() >= deadline or not new:
+        if status != "optimal" or time.perf_counter() >= deadline or not new:
             return "time limit", None, bound
         seen.update(s.tobytes() for s in new)
         cuts += new

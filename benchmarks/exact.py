@@ -9,7 +9,7 @@ on (as in the ``simulate`` target; 1000+ are held out) are solved at k = 4, eps 
 with a MILP time limit; printed per window: poses, candidates, seconds of the candidate search and
 of the MILP, status and optimum, and every algorithm's regions on the same window (bounded holes at
 the same δ); then per setting and δ the mean optimum and each algorithm's mean ratio to it on the
-proven windows.
+proven windows (MILP status "optimal", or an algorithm's count equal to the MILP's lower bound).
 
     .venv/bin/python benchmarks/exact.py --sides 16 24 32 --worlds 4 [--time-limit 60]
     .venv/bin/python benchmarks/exact.py --sides 20 --worlds 8 --first-world 1000 --deltas 0 3 9
@@ -64,14 +64,18 @@ def main() -> None:
                     if res.decomposition is not None and check_decomposition(
                             sub, res.decomposition, sim["k"], sim["eps"], delta):
                         raise RuntimeError(f"invalid MILP decomposition: {name} world {w}")
-                    if res.status == "optimal":
+                    optimum = res.regions if res.status == "optimal" else None
+                    if optimum is None and res.bound is not None and \
+                            min(counts) <= np.ceil(res.bound - 1e-6):
+                        optimum = min(counts)  # an algorithm meets the lower bound: proven too
+                    if optimum is not None:
                         ratios.setdefault((side, name, delta), []).append(
-                            [res.regions, *[c / max(res.regions, 1) for c in counts]])
+                            [optimum, *[c / max(optimum, 1) for c in counts]])
                     print(f"| {side} | {name} | {w} | {delta} | {sub.n_poses} | {res.candidates} "
                           f"| {res.candidate_seconds:.1f} | {res.milp_seconds:.1f} | {res.status} "
                           f"| {res.regions} | {res.bound if res.bound is None else round(res.bound, 1)} | "
                           + " | ".join(map(str, counts)) + " |", flush=True)
-    print("\nproven windows: mean optimum, then each algorithm's mean regions / optimum")
+    print("\nproven windows: mean optimum, then each algorithm's mean ratio regions / optimum")
     print("| side | setting | delta | windows | optimum | " + " | ".join(algorithms) + " |")
     print("|---" * (5 + len(algorithms)) + "|")
     for (side, name, delta), rs in ratios.items():

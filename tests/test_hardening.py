@@ -9,6 +9,7 @@ intermediate read by the next stage) run with the other bad-input cases in ``tes
 
 from __future__ import annotations
 
+import json
 import os
 import resource
 import shutil
@@ -27,7 +28,7 @@ import yaml
 
 from conftest import copy_workflow, snakemake
 from landmarkdb import colmap_io
-from landmarkdb.artifacts import read_parquet, read_provenance, verify, write_parquet
+from landmarkdb.artifacts import read_parquet, read_provenance, sidecar, verify, write_parquet
 from landmarkdb.colmap_files import check_model_files
 from landmarkdb.dataset import POSES_SCHEMA, check_grid_positions
 from landmarkdb.errors import InputError
@@ -294,6 +295,9 @@ def test_audit_of_a_fresh_run_is_all_ok(audited):
                  "metrics/classes.json"):
         assert f"data/room-tiny/{name}" in status, out
     assert "reports/room-tiny/index.html" in status and out.rstrip().endswith("all ok")
+    for name in ("images", "colmap/incremental", "colmap/database.db", "poses/ours.json"):
+        assert f"data/room-tiny/{name}" in status, out  # folders and files with a digest sidecar
+    assert not any(p.endswith(".provenance.json") for p in status), out
 
 
 @pytest.mark.slow
@@ -323,4 +327,35 @@ def test_audit_finds_a_tampered_intermediate_and_what_depends_on_it(audited):
     assert ("data/room-tiny/classes.parquet: was modified after it was written (its content does not "
             "match the digest in its provenance); make it again with: snakemake --cores 2 --forcerun "
             "data/room-tiny/classes.parquet --config dataset=room-tiny") in out, out[-3000:]
+    assert "Traceback" not in out
+
+
+@pytest.fixture(scope="module")
+def audited_files(tiny_run, tmp_path_factory):
+    """A copy of the session's room-tiny run with one metrics JSON edited and the digest sidecar of
+    the report page deleted: audited, then run again."""
+    root = Path(shutil.copytree(tiny_run, tmp_path_factory.mktemp("audit-files") / "repo", symlinks=True))
+    data = root / "data" / "room-tiny"
+    fragment = data / "metrics" / "filtering.json"
+    value = json.loads(fragment.read_text())
+    fragment.write_text(json.dumps({**value, "edited": True}, indent=1) + "\n")
+    sidecar(root / "reports" / "room-tiny" / "index.html").unlink()
+    return audit(root), snakemake(root, "--cores", "2", "--config", "dataset=room-tiny")
+
+
+@pytest.mark.slow
+def test_audit_checks_the_digests_of_json_and_html(audited_files):
+    (code, status, out), rerun = audited_files
+    assert code == 1
+    assert status["data/room-tiny/metrics/filtering.json"] == "modified", out
+    assert "filtering.json.provenance.json" in out
+    assert status["reports/room-tiny/index.html"] == "modified", out
+    assert "no digest recorded (no index.html.provenance.json beside it)" in out
+    assert status["reports/room-tiny/metrics.json"] == "stale", out  # made from the edited fragment
+    assert status["data/room-tiny/metrics/classes.json"] == status["data/room-tiny/poses.parquet"] == "ok"
+    out = rerun.stdout + rerun.stderr  # the next run stops at the first reader of the edited file
+    assert rerun.returncode != 0
+    assert ("data/room-tiny/metrics/filtering.json: was modified after it was written (its content does not "
+            "match the digest in filtering.json.provenance.json); make it again with: snakemake --cores 2 "
+            "--forcerun data/room-tiny/metrics/filtering.json --config dataset=room-tiny") in out, out[-3000:]
     assert "Traceback" not in out

@@ -22,9 +22,11 @@ import pytest
 import yaml
 
 from conftest import fingerprint
-from landmarkdb.artifacts import DIGEST_KEY, checksum, read_provenance
+from landmarkdb.artifacts import DIGEST_KEY, SIDECAR_SUFFIX, checksum, read_provenance, verify_file
 
 DATA = "data/room-tiny"
+# Non-Parquet artifacts that hold measured times (README, "Reproducibility"), so that two runs differ
+TIMED = set()
 TINY = ("--config", "dataset=room-tiny")
 
 
@@ -63,6 +65,17 @@ def sha256s(root: Path, pattern: str = "**/*.parquet") -> dict[str, str]:
         rel = f.relative_to(base)
         if f.is_file() and not any(part.startswith(".") for part in rel.parts):
             out[rel.as_posix()] = fingerprint(f)
+    return out
+
+
+def sidecar_records(root: Path) -> dict[str, dict]:
+    """Artifact -> its digest record, for every non-Parquet artifact of room-tiny (data/ and
+    reports/), each checked against its content (artifacts.verify_file)."""
+    out = {}
+    for base in (root / DATA, root / "reports" / "room-tiny"):
+        for side in sorted(base.rglob(f"*{SIDECAR_SUFFIX}")):
+            artifact = side.with_name(side.name[: -len(SIDECAR_SUFFIX)])
+            out[artifact.relative_to(root).as_posix()] = verify_file(artifact)
     return out
 
 
@@ -201,6 +214,15 @@ def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):
     assert differ == [], f"not byte-identical: {differ}"
     colmap = sha256s(tiny_run, "colmap/**/*")
     assert colmap and colmap == sha256s(root, "colmap/**/*")
+    # every other artifact (JSON, HTML, PNG, CSV, folders) has a digest sidecar in both runs, its
+    # content matches it, and the digests agree except where timings are part of the content
+    ours, theirs = sidecar_records(tiny_run), sidecar_records(root)
+    assert ours.keys() == theirs.keys()
+    for name in ("data/room-tiny/images", "data/room-tiny/metrics/classes.json", "reports/room-tiny/index.html",
+                 "reports/room-tiny/metrics.json", "data/room-tiny/colmap/incremental"):
+        assert name in ours
+    differ = {f for f in ours if ours[f][DIGEST_KEY] != theirs[f][DIGEST_KEY]}
+    assert differ <= TIMED, f"not byte-identical: {sorted(differ - TIMED)}"
 
 
 def test_resumed_run_passes_the_audit(interrupted_run):

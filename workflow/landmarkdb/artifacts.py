@@ -8,6 +8,13 @@ depend on itself; the data pages do not depend on the footer, so the same inputs
 still give byte-identical files (no timestamps anywhere). :func:`read_parquet` and
 :func:`read_provenance` check the digest before anything is used: a table changed after it was
 written stops the reader with a message that names the file and how to make it again.
+
+Every other artifact (JSON, HTML, PNG, CSV, a COLMAP database or model folder, an image folder)
+has a sidecar ``<name>.provenance.json`` beside it, written by :func:`record_digest` once the
+artifact is complete: the stage that made it and ``content_sha256``, the :func:`checksum` of the
+file or folder (Snakemake's directory marker aside). :func:`verify_file` checks it (``stage.run``
+does so for every input of a job before the job starts; the JSON readers of the report do it
+too), with the same message.
 """
 
 from __future__ import annotations
@@ -33,6 +40,9 @@ from .errors import InputError
 
 PROVENANCE_KEY = b"landmarkdb"
 DIGEST_KEY = "content_sha256"
+SIDECAR_SUFFIX = ".provenance.json"  # beside every artifact that is not Parquet
+# Snakemake adds this marker to a directory() output once its job is done: not part of the content
+_SNAKEMAKE_MARKER = ".snakemake_timestamp"
 _PACKAGES = ("landmarkdb", "numpy", "scipy", "opencv-contrib-python-headless", "pycolmap",
              "pyarrow", "networkx", "numba")
 
@@ -48,12 +58,13 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def checksum(path: str | os.PathLike) -> str:
-    """SHA-256 of a file, or of a directory's sorted relative paths and file contents."""
+def checksum(path: str | os.PathLike, skip: tuple[str, ...] = ()) -> str:
+    """SHA-256 of a file, or of a directory's sorted relative paths and file contents (files
+    named in ``skip`` left out)."""
     p = Path(path)
     h = hashlib.sha256()
     if p.is_dir():
-        for f in sorted(q for q in p.rglob("*") if q.is_file()):
+        for f in sorted(q for q in p.rglob("*") if q.is_file() and q.name not in skip):
             h.update(f.relative_to(p).as_posix().encode() + b"\0")
             h.update(bytes.fromhex(checksum(f)))
         return h.hexdigest()
@@ -299,3 +310,67 @@ def read_provenance(path: str | os.PathLike) -> dict:
     if prov is None:
         raise InputError(path, "has no landmarkdb provenance metadata")
     return prov
+
+
+# --- artifacts other than Parquet: a digest sidecar beside each -----------------------------------
+def sidecar(path: str | os.PathLike) -> Path:
+    """The digest sidecar of a non-Parquet artifact: ``<name>.provenance.json`` beside it."""
+    p = Path(path)
+    return p.with_name(p.name + SIDECAR_SUFFIX)
+
+
+def is_sidecar(path: str | os.PathLike) -> bool:
+    return Path(path).name.endswith(SIDECAR_SUFFIX)
+
+
+def record_digest(path: str | os.PathLike, stage: str) -> None:
+    """Write the sidecar of a finished artifact (file or folder): its stage and content digest.
+
+    The sidecar holds nothing that changes between runs, so the same artifact gives the same
+    sidecar, byte for byte.
+    """
+    p = Path(path)
+    record = {"artifact": p.name, "stage": stage, DIGEST_KEY: checksum(p, (_SNAKEMAKE_MARKER,))}
+    write_text(sidecar(p), json.dumps(record, indent=1, sort_keys=True) + "\n")
+
+
+def read_sidecar(path: str | os.PathLike) -> dict | None:
+    """The digest record of a non-Parquet artifact; None if it has no sidecar (made elsewhere)."""
+    side = sidecar(path)
+    if not side.is_file():
+        return None
+    try:
+        record = json.loads(side.read_text())
+    except (OSError, ValueError) as exc:
+        raise InputError(side, f"not a readable digest record ({exc}); {regenerate_hint(path)}") from None
+    if not isinstance(record, dict) or not isinstance(record.get(DIGEST_KEY), str):
+        raise InputError(side, f"records no content digest; {regenerate_hint(path)}")
+    return record
+
+
+def verify_file(path: str | os.PathLike) -> dict | None:
+    """The digest record of a non-Parquet artifact after checking its content against it; None
+    for one without a sidecar (an input the user brought: taken as it is).
+
+    A missing artifact whose sidecar is there, or a content that does not match, is an
+    InputError naming the file and how to make it again.
+    """
+    p = Path(path)
+    record = read_sidecar(p)
+    if record is None:
+        return None
+    if not p.exists():
+        raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {regenerate_hint(p)}")
+    try:
+        found = checksum(p, (_SNAKEMAKE_MARKER,))
+    except OSError as exc:
+        raise InputError(exc.filename or p, f"cannot be read: {os_reason(exc)}") from None
+    if found != record[DIGEST_KEY]:
+        raise InputError(p, f"was modified after it was written (its content does not match the "
+                            f"digest in {sidecar(p).name}); {regenerate_hint(p)}")
+    return record
+
+
+def verify_artifact(path: str | os.PathLike) -> dict | None:
+    """:func:`verify` for a Parquet file, else :func:`verify_file`."""
+    return verify(path) if Path(path).suffix == ".parquet" else verify_file(path)

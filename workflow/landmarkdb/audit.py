@@ -3,7 +3,8 @@
 For every artifact of ``data/<dataset>/`` (and ``reports/<dataset>/``) one line:
 
 - ``modified``: a Parquet file whose content does not match the digest in its provenance (or
-  that has no provenance at all);
+  that has no provenance at all); any other artifact (JSON, HTML, PNG, a COLMAP folder...) whose
+  content does not match the digest in its sidecar ``<name>.provenance.json``, or that has none;
 - ``missing``: the workflow for this dataset would make it, and it is not there;
 - ``stale``: an input recorded in its provenance is gone or has another checksum now, an input
   of it (recorded, or of its rule) is itself modified or stale, or Snakemake would rerun it
@@ -25,7 +26,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .artifacts import checksum, verify
+from .artifacts import SIDECAR_SUFFIX, checksum, is_sidecar, verify, verify_file
 from .errors import InputError
 
 RANK = {"ok": 0, "stale": 1, "missing": 2, "modified": 3}
@@ -109,8 +110,34 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
                 e.mark("stale", f"input {key} ({rec['path']}) is gone")
             elif checksum(p) != rec["sha256"]:
                 e.mark("stale", f"input {key} ({rec['path']}) changed since it was made")
+    _check_sidecars(entries, root, [ds, root / "reports" / name])
     _propagate(entries)
     return entries
+
+
+def _check_sidecars(entries: dict[str, Entry], root: Path, folders: list[Path]) -> None:
+    """Digest of every artifact that is not Parquet: those Snakemake lists, and any other that has a
+    sidecar in ``folders`` (e.g. a COLMAP export written into the dataset folder)."""
+    paths = {Path(root / p) for p, e in entries.items()
+             if not p.endswith(".parquet") and e.status != "missing"}
+    for folder in folders:
+        if folder.is_dir():
+            paths |= {f.with_name(f.name[: -len(SIDECAR_SUFFIX)]) for f in folder.rglob(f"*{SIDECAR_SUFFIX}")
+                      if not any(part.startswith(".") for part in f.relative_to(folder).parts)}
+    for path in sorted(paths):
+        if is_sidecar(path):
+            continue
+        e = entries.setdefault(_relative(path, root), Entry())
+        if not path.exists():
+            e.mark("missing", "its digest record is there, the artifact is not")
+            continue
+        try:
+            record = verify_file(path)
+        except InputError as exc:
+            e.mark("modified", str(exc).split(": ", 1)[1].split(";")[0])
+            continue
+        if record is None:
+            e.mark("modified", f"no digest recorded (no {path.name}{SIDECAR_SUFFIX} beside it)")
 
 
 def _propagate(entries: dict[str, Entry]) -> None:

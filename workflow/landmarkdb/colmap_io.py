@@ -40,7 +40,7 @@ from scipy.cluster.hierarchy import fcluster, linkage
 from scipy.spatial import cKDTree
 from scipy.spatial.transform import Rotation
 
-from .artifacts import read_parquet, umask_mode, write_text
+from .artifacts import read_parquet, record_digest, umask_mode, write_text
 from .camera import Camera
 from .colmap_files import check_model_files
 from .dataset import (POSES_SCHEMA, camera_to_yaml, check_images, check_pose_graph, poses_to_csv,
@@ -338,6 +338,10 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
     Needs the dataset's images/, features.parquet, poses.parquet and the poses stage's
     colmap/database.db. Unregistered images are left out of the model; the database keeps every
     image. Points are triangulated with the poses fixed (they stay exactly as fitted).
+
+    ``out_dir`` must be new (or an empty folder). Everything is written into a hidden sibling
+    folder that is renamed to ``out_dir`` at the end, so a failure leaves no partial export; the
+    digest of the finished folder goes to its sidecar ``<out_dir>.provenance.json``.
     """
     root = Path(dataset_dir)
     source_db = root / "colmap" / "database.db"
@@ -351,7 +355,32 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
     fitted = fitted.filter(pc.equal(fitted.column("method"), method))
     features = read_parquet(root / "features.parquet", ["image", "keypoint", "descriptor"])
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    if out.is_symlink() or (out.exists() and (not out.is_dir() or any(out.iterdir()))):
+        raise InputError(out, "already exists; choose a new folder for the export")
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent))
+    except OSError as exc:
+        raise InputError(out, f"cannot be written: {exc.strerror or exc}") from None
+    try:
+        rec = _write_export(root, source_db, fitted, features, tmp, text)
+        os.chmod(tmp, umask_mode(0o777))  # mkdtemp made it 0700
+        os.replace(tmp, out)
+        record_digest(out, "colmap_io export")
+    except BaseException as exc:
+        if not tmp.exists():  # renamed already: writing the sidecar failed
+            shutil.rmtree(out, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise InputError(exc.filename or out, f"cannot be written: {exc.strerror or exc}") from None
+        raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return rec
+
+
+def _write_export(root: Path, source_db: Path, fitted: pa.Table, features: pa.Table, out: Path,
+                  text: bool) -> pycolmap.Reconstruction:
+    """Write database.db and sparse/0/ of :func:`export_model` into the (new, empty) folder ``out``."""
     database = out / "database.db"
     shutil.copyfile(source_db, database)
     try:

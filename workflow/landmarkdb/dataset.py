@@ -13,6 +13,8 @@ import json
 import math
 import os
 import re
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -79,6 +81,72 @@ def _csv_rows(p: Path) -> tuple[list[str], list[dict], list[int]]:
     return header, rows, lines
 
 
+@dataclass(frozen=True)
+class Column:
+    """A typed column of a CSV table: ``kind`` str, int (range-checked before Arrow sees it) or
+    float (finite); an ``optional`` column's empty value reads as None (NaN for a float)."""
+
+    name: str
+    kind: type = str
+    optional: bool = False
+    low: int = _INT32[0]
+    high: int = _INT32[1]
+
+
+def csv_columns(path: str | os.PathLike, columns: Sequence[Column]) -> tuple[dict[str, list], list[int]]:
+    """The columns of a CSV file that must have ``columns`` (others are ignored), every value
+    parsed to its column's type, and each row's line in the file.
+
+    UTF-8 with or without BOM (another encoding is an error naming the file); blank lines are
+    skipped but counted, so every message gives the true line; no message echoes more than a
+    few dozen characters of a value.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(p, "file not found")
+    header, rows, lines = _csv_rows(p)
+    missing = [c.name for c in columns if c.name not in header]
+    if missing:
+        raise InputError(p, f"missing column(s) {', '.join(missing)} (need "
+                            f"{', '.join(c.name for c in columns)})")
+    return parse_columns(p, rows, lines, columns), lines
+
+
+def parse_columns(p: Path, rows: list[dict], lines: list[int], columns: Sequence[Column]) -> dict[str, list]:
+    """The values of ``columns`` in ``rows`` (read from ``p`` at ``lines``), typed and checked."""
+    data: dict[str, list] = {c.name: [] for c in columns}
+    for n, row in zip(lines, rows):
+        for c in columns:
+            data[c.name].append(_value(p, n, c, row.get(c.name)))
+    return data
+
+
+def _value(p: Path, line: int, c: Column, text: str | None):
+    value = (text or "").strip()
+    if not value and c.optional:
+        return math.nan if c.kind is float else None
+    if c.kind is str:
+        if not value:
+            raise InputError(p, f"line {line}: column '{c.name}' is empty")
+        return value
+    if c.kind is int:
+        try:
+            v = int(value)
+        except ValueError:  # also a number of more than 4300 digits
+            raise InputError(p, f"line {line}: column '{c.name}' must be an integer, got {shown(value)}") from None
+        if not c.low <= v <= c.high:
+            raise InputError(p, f"line {line}: column '{c.name}' = {shown(v)} is out of range "
+                                f"({c.low}..{c.high})")
+        return v
+    try:
+        v = float(value)
+    except ValueError:
+        raise InputError(p, f"line {line}: column '{c.name}' must be a number, got {shown(value)}") from None
+    if not math.isfinite(v):
+        raise InputError(p, f"line {line}: column '{c.name}' is not finite ({shown(value)})")
+    return v
+
+
 def line_numbers(table: pa.Table) -> list[int]:
     """The poses.csv line of every row of a table read by :func:`read_poses` (else row + 2)."""
     meta = table.schema.metadata or {}
@@ -108,30 +176,10 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
     if not rows:
         raise InputError(p, "no rows: the dataset is empty")
     snapped = not _grid_given(p, header, rows)
-    data: dict[str, list] = {c: [] for c in POSES_COLUMNS}
-    for n, row in zip(lines, rows):
-        name = (row["image"] or "").strip()
-        if not name:
-            raise InputError(p, f"line {n}: column 'image' is empty")
-        data["image"].append(name)
-        for c in _INT_COLUMNS[:1] if snapped else _INT_COLUMNS:
-            try:
-                v = int(row[c])
-            except (TypeError, ValueError):
-                raise InputError(p, f"line {n}: column '{c}' must be an integer, "
-                                    f"got {shown(row[c])}") from None
-            if not _INT32[0] <= v <= _INT32[1]:
-                raise InputError(p, f"line {n}: column '{c}' = {shown(v)} is out of range "
-                                    f"({_INT32[0]}..{_INT32[1]})")
-            data[c].append(v)
-        for c in _FLOAT_COLUMNS:
-            try:
-                v = float(row[c])
-            except (TypeError, ValueError):
-                raise InputError(p, f"line {n}: column '{c}' must be a number, got {shown(row[c])}") from None
-            if not math.isfinite(v):
-                raise InputError(p, f"line {n}: column '{c}' is not finite ({shown(row[c])})")
-            data[c].append(v)
+    types = {"image": str, "pose": int, "grid_i": int, "grid_j": int, "x": float, "y": float, "yaw_deg": float}
+    parsed = parse_columns(p, rows, lines, [Column(c, types[c]) for c in POSES_COLUMNS
+                                            if not (snapped and c in GRID_COLUMNS)])
+    data = {c: parsed.get(c, []) for c in POSES_COLUMNS}
     if snapped and snap_spacing is None:
         data["grid_i"] = data["grid_j"] = [None] * len(rows)
     elif snapped:

@@ -6,6 +6,7 @@ import json
 import os
 from collections.abc import Iterable
 
+from .artifacts import verify_file
 from .errors import InputError
 
 
@@ -24,9 +25,11 @@ def deep_merge(base: dict, extra: dict) -> dict:
 
 
 def merge_fragments(paths: Iterable[str | os.PathLike]) -> dict:
-    """Merge the JSON fragments in order (later fragments win on scalar conflicts)."""
+    """Merge the JSON fragments in order (later fragments win on scalar conflicts); each is
+    checked against its digest sidecar first."""
     merged: dict = {}
     for path in paths:
+        verify_file(path)
         try:
             with open(path) as fh:
                 fragment = json.load(fh)

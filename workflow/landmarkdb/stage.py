@@ -4,7 +4,9 @@ A stage script reads its inputs with :func:`artifacts.read_parquet` (or ``read_p
 which verify each artifact's content digest, and writes with :func:`artifacts.write_parquet` /
 ``write_text`` / ``atomic_path``, which are atomic, record the digest and honour the umask; then
 ``stage.run(snakemake, main)`` is all the rest: every input and output path is checked to stay
-inside the project's folders first, and any user error (bad input, a modified artifact, a file
+inside the project's folders first, every input that is not Parquet is checked against its digest
+sidecar, each output that is not Parquet gets its sidecar once the job has written it
+(:func:`artifacts.record_digest`), and any user error (bad input, a modified artifact, a file
 system error) ends as one message naming the file, exit status 1, no traceback.
 """
 
@@ -18,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from . import logs
+from .artifacts import record_digest, sidecar, verify_file
 from .errors import InputError
 
 WRITABLE = ("data", "reports")  # the folders of a project that stages write into
@@ -56,6 +59,13 @@ def _paths(files: Any) -> list[str]:
     return out
 
 
+def _verify_inputs(inputs: Iterable[str]) -> None:
+    """Check every non-Parquet input against its digest sidecar (Parquet readers check their own)."""
+    for path in dict.fromkeys(inputs):
+        if Path(path).suffix != ".parquet":
+            verify_file(path)
+
+
 def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     """Run ``main(snakemake)`` with its log set up; a user error becomes one message and exit 1.
 
@@ -65,8 +75,15 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     log = logs.setup(snakemake.log[0] if len(snakemake.log) else None)
     start = time.perf_counter()
     try:
-        check_paths(_paths(snakemake.input), _paths(snakemake.output))
+        inputs, outputs = _paths(snakemake.input), _paths(snakemake.output)
+        check_paths(inputs, outputs)
+        _verify_inputs(inputs)
+        others = [o for o in outputs if Path(o).suffix != ".parquet"]
+        for path in others:  # an old sidecar describes the old output
+            sidecar(path).unlink(missing_ok=True)
         main(snakemake)
+        for path in others:
+            record_digest(path, getattr(snakemake, "rule", "stage"))
     except InputError as exc:
         log.error("%s", exc)
         sys.exit(1)

@@ -9,11 +9,14 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.csv as pcsv
 
+from ..artifacts import verify_file
 from ..errors import InputError
 
 
 def read_json(path: str | os.PathLike) -> dict:
-    """A JSON object (metrics.json); unreadable or not an object is an InputError naming the file."""
+    """A JSON object (metrics.json), checked against its digest sidecar if it has one; unreadable,
+    modified or not an object is an InputError naming the file."""
+    verify_file(path)
     try:
         value = json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError) as exc:

@@ -30,8 +30,8 @@ import pyarrow as pa
 import yaml
 
 from ..capture import cameras_table
-from ..dataset import read_text
-from ..errors import InputError
+from ..dataset import Column, csv_columns, load_bounded_yaml
+from ..errors import InputError, shown
 
 FRAME_COLUMNS = ("frame", "x", "y", "yaw_deg", "odo_dx", "odo_dy", "odo_dyaw_deg")
 IMAGE_COLUMNS = ("image", "frame", "camera")
@@ -103,25 +103,23 @@ def rig_yaml(height_m: float, offsets_deg: list[float]) -> str:
                              sort_keys=False))
 
 
-def _number(path: Path, line: int, key: str, text: str, optional: bool) -> float:
-    if optional and (text is None or text.strip() == ""):
-        return math.nan
-    try:
-        v = float(text)
-    except (TypeError, ValueError):
-        raise InputError(path, f"line {line}: column '{key}' must be a number, got {text!r}") from None
-    if not math.isfinite(v):
-        raise InputError(path, f"line {line}: column '{key}' is not finite ({text!r})")
-    return v
+RIG_MAX_BYTES = 64 * 1024  # a rig.yaml is a few lines
+_FRAME_FIELDS = (Column("frame", int, low=0), *(Column(c, float, optional=True) for c in FRAME_COLUMNS[1:]))
+_IMAGE_FIELDS = (Column("image"), Column("frame", int, low=0), Column("camera", int, low=0))
 
 
 def read_recording(folder: str | os.PathLike) -> Recording:
-    """Read and validate a trajectory folder (frames.csv, images.csv, rig.yaml)."""
+    """Read and validate a trajectory folder (frames.csv, images.csv, rig.yaml).
+
+    The CSV files are read by :func:`dataset.csv_columns` (UTF-8 with or without BOM, true line
+    numbers after blank lines, integers range-checked, echoed values capped) and rig.yaml as
+    bounded YAML (:func:`dataset.load_bounded_yaml`).
+    """
     root = Path(folder)
     rig_path = root / "rig.yaml"
     if not rig_path.is_file():
         raise InputError(rig_path, "file not found")
-    rig = yaml.safe_load(rig_path.read_text()) or {}
+    rig = load_bounded_yaml(rig_path, RIG_MAX_BYTES) or {}
     if not isinstance(rig, dict) or "height_m" not in rig or "offsets_deg" not in rig:
         raise InputError(rig_path, "must give height_m and offsets_deg")
     try:
@@ -132,51 +130,30 @@ def read_recording(folder: str | os.PathLike) -> Recording:
         raise InputError(rig_path, "offsets_deg is empty")
 
     fpath = root / "frames.csv"
-    if not fpath.is_file():
-        raise InputError(fpath, "file not found")
-    with io.StringIO(read_text(fpath), newline="") as fh:  # UTF-8 with or without BOM, else a message
-        reader = csv.DictReader(fh)
-        missing = [c for c in FRAME_COLUMNS if c not in (reader.fieldnames or [])]
-        if missing:
-            raise InputError(fpath, f"missing column(s) {', '.join(missing)}")
-        rows = list(reader)
-    if not rows:
+    frames, lines = csv_columns(fpath, _FRAME_FIELDS)
+    if not lines:
         raise InputError(fpath, "no frames")
-    truth = np.full((len(rows), 3), np.nan)
-    odo = np.zeros((len(rows) - 1, 3))
-    for n, row in enumerate(rows):
-        line = n + 2
-        if row["frame"] != str(n):
-            raise InputError(fpath, f"line {line}: frames must be numbered 0, 1, ... in order, got {row['frame']!r}")
-        truth[n] = [_number(fpath, line, k, row[k], True) for k in ("x", "y", "yaw_deg")]
-        if n:
-            odo[n - 1] = [_number(fpath, line, k, row[k], False) for k in ("odo_dx", "odo_dy", "odo_dyaw_deg")]
+    for n, (line, frame) in enumerate(zip(lines, frames["frame"])):
+        if frame != n:
+            raise InputError(fpath, f"line {line}: frames must be numbered 0, 1, ... in order, got {frame}")
+    truth = np.c_[frames["x"], frames["y"], frames["yaw_deg"]]
+    odo = np.c_[frames["odo_dx"], frames["odo_dy"], frames["odo_dyaw_deg"]][1:]
+    for k, c in enumerate(("odo_dx", "odo_dy", "odo_dyaw_deg")):
+        gaps = np.flatnonzero(np.isnan(odo[:, k]))
+        if len(gaps):
+            raise InputError(fpath, f"line {lines[gaps[0] + 1]}: column '{c}' is empty (every frame "
+                                    "after the first needs its odometry)")
     truth[:, 2], odo[:, 2] = np.radians(truth[:, 2]), np.radians(odo[:, 2])
 
     ipath = root / "images.csv"
-    if not ipath.is_file():
-        raise InputError(ipath, "file not found")
-    with io.StringIO(read_text(ipath), newline="") as fh:  # UTF-8 with or without BOM, else a message
-        reader = csv.DictReader(fh)
-        missing = [c for c in IMAGE_COLUMNS if c not in (reader.fieldnames or [])]
-        if missing:
-            raise InputError(ipath, f"missing column(s) {', '.join(missing)}")
-        irows = list(reader)
-    data: dict[str, list] = {c: [] for c in IMAGE_COLUMNS}
-    for n, row in enumerate(irows, start=2):
-        try:
-            frame, cam = int(row["frame"]), int(row["camera"])
-        except (TypeError, ValueError):
-            raise InputError(ipath, f"line {n}: columns 'frame' and 'camera' must be integers") from None
-        if not 0 <= frame < len(rows):
+    data, ilines = csv_columns(ipath, _IMAGE_FIELDS)
+    for n, name, frame, cam in zip(ilines, data["image"], data["frame"], data["camera"]):
+        if frame >= len(lines):
             raise InputError(ipath, f"line {n}: frame {frame} is not in frames.csv")
-        if not 0 <= cam < len(offsets):
+        if cam >= len(offsets):
             raise InputError(ipath, f"line {n}: camera {cam} is not in rig.yaml (offsets_deg has {len(offsets)})")
-        if not (root / "images" / row["image"]).is_file():
-            raise InputError(ipath, f"line {n}: image {row['image']!r} is not in {root / 'images'}")
-        data["image"].append(row["image"])
-        data["frame"].append(frame)
-        data["camera"].append(cam)
+        if not (root / "images" / name).is_file():
+            raise InputError(ipath, f"line {n}: image {shown(name)} is not in {root / 'images'}")
     images = pa.table(data, schema=pa.schema([("image", pa.string()), ("frame", pa.int32()),
                                              ("camera", pa.int32())]))
     return Recording(truth, odo, images, height, offsets)

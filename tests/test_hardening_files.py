@@ -228,6 +228,12 @@ def test_colmap_export_is_atomic(tiny_run, tmp_path, monkeypatch, capsys):
     assert pycolmap.Reconstruction(out / "sparse" / "0").num_reg_images() == rec.num_reg_images()
     with pytest.raises(InputError, match=r"export: already exists; choose a new folder"):
         colmap_io.export_model(data, out)
+    (out / "database.db").write_bytes(b"")
+    with pytest.raises(InputError, match=re.escape(f"{out}: was modified after it was written (its content "
+                                                   "does not match the digest in export.provenance.json); make "
+                                                   f"it again with: python -m landmarkdb.colmap_io export {data} "
+                                                   f"{out} --method ours")):
+        verify_file(out)
 
 
 # --- the CSV files of a tracking recording ------------------------------------------------------

@@ -25,8 +25,13 @@ from conftest import fingerprint
 from landmarkdb.artifacts import DIGEST_KEY, SIDECAR_SUFFIX, checksum, read_provenance, verify_file
 
 DATA = "data/room-tiny"
-# Non-Parquet artifacts that hold measured times (README, "Reproducibility"), so that two runs differ
-TIMED = set()
+# The non-Parquet artifacts that hold measured times (stage summaries, metrics with seconds, the
+# report's times section and figure), so that two runs give other bytes (README, Same config, same bytes)
+TIMED = {*(f"{DATA}/poses/{name}.json" for name in ("pairs", "ours", "ours_refined", "colmap_database",
+                                                    "colmap_incremental", "colmap_global")),
+         *(f"{DATA}/metrics/{name}.json" for name in ("poses", "localization", "tracking")),
+         "reports/room-tiny/metrics.json", "reports/room-tiny/index.html",
+         "reports/room-tiny/figures/stage_times.png"}
 TINY = ("--config", "dataset=room-tiny")
 
 

@@ -36,13 +36,14 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .errors import InputError
+from .errors import InputError, shown
 
 PROVENANCE_KEY = b"landmarkdb"
 DIGEST_KEY = "content_sha256"
 SIDECAR_SUFFIX = ".provenance.json"  # beside every artifact that is not Parquet
 # Snakemake adds this marker to a directory() output once its job is done: not part of the content
 _SNAKEMAKE_MARKER = ".snakemake_timestamp"
+_MAX_SIDECAR_BYTES = 4096  # a sidecar is three short fields
 _PACKAGES = ("landmarkdb", "numpy", "scipy", "opencv-contrib-python-headless", "pycolmap",
              "pyarrow", "networkx", "numba")
 
@@ -323,14 +324,17 @@ def is_sidecar(path: str | os.PathLike) -> bool:
     return Path(path).name.endswith(SIDECAR_SUFFIX)
 
 
-def record_digest(path: str | os.PathLike, stage: str) -> None:
-    """Write the sidecar of a finished artifact (file or folder): its stage and content digest.
+def record_digest(path: str | os.PathLike, stage: str, remake: str | None = None) -> None:
+    """Write the sidecar of a finished artifact (file or folder): its stage and content digest,
+    and for an artifact that Snakemake does not make, the command that makes it again.
 
     The sidecar holds nothing that changes between runs, so the same artifact gives the same
     sidecar, byte for byte.
     """
     p = Path(path)
     record = {"artifact": p.name, "stage": stage, DIGEST_KEY: checksum(p, (_SNAKEMAKE_MARKER,))}
+    if remake is not None:
+        record["remake"] = remake
     write_text(sidecar(p), json.dumps(record, indent=1, sort_keys=True) + "\n")
 
 
@@ -340,9 +344,12 @@ def read_sidecar(path: str | os.PathLike) -> dict | None:
     if not side.is_file():
         return None
     try:
+        if side.stat().st_size > _MAX_SIDECAR_BYTES:
+            raise ValueError(f"more than {_MAX_SIDECAR_BYTES} bytes")
         record = json.loads(side.read_text())
     except (OSError, ValueError) as exc:
-        raise InputError(side, f"not a readable digest record ({exc}); {regenerate_hint(path)}") from None
+        raise InputError(side, f"not a readable digest record ({shown(str(exc), 120)}); "
+                               f"{regenerate_hint(path)}") from None
     if not isinstance(record, dict) or not isinstance(record.get(DIGEST_KEY), str):
         raise InputError(side, f"records no content digest; {regenerate_hint(path)}")
     return record
@@ -359,15 +366,16 @@ def verify_file(path: str | os.PathLike) -> dict | None:
     record = read_sidecar(p)
     if record is None:
         return None
+    hint = f"make it again with: {record['remake']}" if "remake" in record else regenerate_hint(p)
     if not p.exists():
-        raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {regenerate_hint(p)}")
+        raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {hint}")
     try:
         found = checksum(p, (_SNAKEMAKE_MARKER,))
     except OSError as exc:
         raise InputError(exc.filename or p, f"cannot be read: {os_reason(exc)}") from None
     if found != record[DIGEST_KEY]:
         raise InputError(p, f"was modified after it was written (its content does not match the "
-                            f"digest in {sidecar(p).name}); {regenerate_hint(p)}")
+                            f"digest in {sidecar(p).name}); {hint}")
     return record
 
 

@@ -366,7 +366,8 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
         rec = _write_export(root, source_db, fitted, features, tmp, text)
         os.chmod(tmp, umask_mode(0o777))  # mkdtemp made it 0700
         os.replace(tmp, out)
-        record_digest(out, "colmap_io export")
+        again = f"python -m landmarkdb.colmap_io export {root} {out} --method {method}"
+        record_digest(out, "colmap_io export", remake=again + (" --text" if text else ""))
     except BaseException as exc:
         if not tmp.exists():  # renamed already: writing the sidecar failed
             shutil.rmtree(out, ignore_errors=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import errno
 import json
+import multiprocessing
 import os
 import pwd
 import re
@@ -17,12 +18,13 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pyarrow as pa
 import pycolmap
 import pytest
-from landmarkdb import colmap_io
+from landmarkdb import colmap_io, stage
 from landmarkdb.artifacts import (
     checksum,
     record_digest,
@@ -33,9 +35,8 @@ from landmarkdb.artifacts import (
     write_text,
 )
 from landmarkdb.errors import InputError
+from landmarkdb.metrics import merge_fragments
 from landmarkdb.tracking.recording import read_recording
-
-TINY = ("--config", "dataset=room-tiny")
 
 
 # --- digest sidecars -----------------------------------------------------------------------------
@@ -141,27 +142,44 @@ def _drop_to_nobody() -> None:
     os.setuid(user.pw_uid)
 
 
-def _as_nobody_or_skip() -> dict:
-    """preexec_fn arguments that run a child as user nobody; skip when that cannot be done."""
+def _as_nobody(target, timeout: float = 120) -> int:
+    """Run ``target()`` in a forked child that first drops to user nobody; its exit status.
+
+    A fork without exec: this interpreter may live where nobody cannot enter (here under /root),
+    and what is tested is the stage's edge, not the interpreter's start.
+    """
+    def child() -> None:
+        if os.geteuid() == 0:
+            _drop_to_nobody()
+        target()
+
+    proc = multiprocessing.get_context("fork").Process(target=child)
+    proc.start()
+    proc.join(timeout)
+    if proc.is_alive():
+        proc.kill()
+        pytest.fail(f"the unprivileged child did not end within {timeout} s")
+    return proc.exitcode
+
+
+def _can_drop_privileges() -> None:
+    """Skip, saying why, where this process cannot become user nobody."""
     if os.geteuid() != 0:
-        return {}  # not root: chmod 555 stops our own writes already
+        return  # not root: chmod 555 stops our own writes already
     try:
         pwd.getpwnam("nobody")
-        probe = subprocess.run([sys.executable, "-c", "import landmarkdb, snakemake"], check=False,
-                               preexec_fn=_drop_to_nobody, capture_output=True, text=True, timeout=60)
-    except (KeyError, subprocess.SubprocessError, OSError) as exc:
-        pytest.skip(f"cannot drop privileges to user nobody here ({exc})")
-    if probe.returncode != 0:
-        pytest.skip(f"user nobody cannot run this interpreter: {probe.stderr.strip()[-300:]}")
-    return {"preexec_fn": _drop_to_nobody}
+    except KeyError:
+        pytest.skip("no user nobody to drop privileges to")
+    if _as_nobody(lambda: os.geteuid() == pwd.getpwnam("nobody").pw_uid or sys.exit(2), 60) != 0:
+        pytest.skip("cannot drop privileges to user nobody here (setuid refused)")
 
 
 @pytest.mark.slow
 def test_read_only_report_folder_as_an_unprivileged_user(tiny_run):
-    """A copy of room-tiny, owned by nobody, whose reports/room-tiny/ is chmod 555; the metrics
-    rule runs as nobody: one message naming reports/room-tiny/metrics.json, exit status != 0, no
-    traceback, nothing written into the folder."""
-    drop = _as_nobody_or_skip()
+    """A copy of room-tiny, owned by nobody, whose reports/room-tiny/ is chmod 555: the metrics
+    stage (its script's work through stage.run) runs as nobody and ends with one message naming
+    reports/room-tiny/metrics.json, exit status 1, no traceback, nothing written into the folder."""
+    _can_drop_privileges()
     base = Path(tempfile.mkdtemp(prefix="landmarkdb-ro-"))
     try:
         base.chmod(0o755)
@@ -169,22 +187,27 @@ def test_read_only_report_folder_as_an_unprivileged_user(tiny_run):
         report = root / "reports" / "room-tiny"
         for f in (report / "metrics.json", sidecar(report / "metrics.json")):
             f.unlink()
-        if drop:
+        fragments = sorted(str(f.relative_to(root)) for f in (root / "data" / "room-tiny" / "metrics").rglob("*.json"))
+        if os.geteuid() == 0:
             user = pwd.getpwnam("nobody")
             for path in [base, *base.rglob("*")]:
                 os.chown(path, user.pw_uid, user.pw_gid, follow_symlinks=False)
         report.chmod(0o555)
         before = sorted(os.listdir(report))
-        exe = Path(sys.executable).with_name("snakemake")
-        env = {**os.environ, "HOME": str(base), "XDG_CACHE_HOME": str(base / "cache")}
-        run = subprocess.run([str(exe), "--cores", "1", "reports/room-tiny/metrics.json", *TINY], check=False,
-                             cwd=root, env=env, capture_output=True, text=True, timeout=600, **drop)
-        log = (root / "data" / "room-tiny" / "logs" / "metrics.log").read_text()
-        out = run.stdout + run.stderr
-        assert run.returncode != 0, out[-3000:]
-        assert "Traceback" not in out + log
-        assert [line.split(" ERROR ", 1)[1] for line in error_lines(log)] == [
-            "reports/room-tiny/metrics.json: cannot be written: Permission denied"], log
+        log = root / "data" / "room-tiny" / "logs" / "metrics.log"
+        log.unlink(missing_ok=True)
+
+        def metrics_stage() -> None:  # workflow/scripts/metrics.py
+            os.chdir(root)
+            job = SimpleNamespace(input=fragments, output=["reports/room-tiny/metrics.json"], log=[str(log)],
+                                  rule="metrics")
+            stage.run(job, lambda sm: write_text(sm.output[0], json.dumps(merge_fragments(sm.input)) + "\n"))
+
+        assert _as_nobody(metrics_stage) == 1
+        text = log.read_text()
+        assert "Traceback" not in text
+        assert [line.split(" ERROR ", 1)[1] for line in error_lines(text)] == [
+            "reports/room-tiny/metrics.json: cannot be written: Permission denied"], text
         assert sorted(os.listdir(report)) == before  # no partial, temporary or sidecar file
     finally:
         for path in [base, *base.rglob("*")]:

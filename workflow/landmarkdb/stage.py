@@ -12,6 +12,7 @@ system error) ends as one message naming the file, exit status 1, no traceback.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -66,6 +67,11 @@ def _verify_inputs(inputs: Iterable[str]) -> None:
             verify_file(path)
 
 
+def _drop_sidecars(outputs: Iterable[str]) -> None:
+    for path in outputs:
+        sidecar(path).unlink(missing_ok=True)
+
+
 def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     """Run ``main(snakemake)`` with its log set up; a user error becomes one message and exit 1.
 
@@ -79,11 +85,15 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
         check_paths(inputs, outputs)
         _verify_inputs(inputs)
         others = [o for o in outputs if Path(o).suffix != ".parquet"]
-        for path in others:  # an old sidecar describes the old output
-            sidecar(path).unlink(missing_ok=True)
-        main(snakemake)
-        for path in others:
-            record_digest(path, getattr(snakemake, "rule", "stage"))
+        _drop_sidecars(others)  # an old sidecar describes the old output
+        try:
+            main(snakemake)
+            for path in others:
+                record_digest(path, getattr(snakemake, "rule", "stage"))
+        except BaseException:  # Snakemake removes the outputs of a failed job; their sidecars go too
+            with contextlib.suppress(OSError):  # the job's own error is the one to report
+                _drop_sidecars(others)
+            raise
     except InputError as exc:
         log.error("%s", exc)
         sys.exit(1)

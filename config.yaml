@@ -168,6 +168,18 @@ poses:
   colmap:
     min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
     max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)
+    # Mapper options, by their pycolmap name (dotted for nested ones; every other one is COLMAP's
+    # default). The cross-check runs once per image-graph component (one per heading on room),
+    # each mapper on 1 thread (byte-identical reruns).
+    incremental:              # pycolmap.IncrementalPipelineOptions
+      mapper.init_min_tri_angle: 8.0     # initial pair: smallest triangulation angle (deg; default 16, which room's
+      mapper.init_min_num_inliers: 50    # 25 cm baselines never reach: COLMAP then retries at half these two)
+      ba_global_frames_ratio: 1.3        # global bundle adjustment after the model grew by this factor in frames ...
+      ba_global_points_ratio: 1.3        # ... or in points (defaults 1.1: far more global adjustments)
+      ba_global_max_refinements: 2       # refinement rounds of each global adjustment (default 5)
+      mapper.ba_global_ignore_redundant_points3D: true  # global adjustment skips points that add no coverage
+    global:                   # pycolmap.GlobalPipelineOptions
+      mapper.ba_num_iterations: 1        # rounds of bundle adjustment and filtering (default 3)
 
 # --- Stage "filter": keep only features with good visibility areas (thesis §6.2.2, SPEC §3.9) -----
 filter:

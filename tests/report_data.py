@@ -119,7 +119,13 @@ def synthetic_data(ni: int = 10, nj: int = 6, n_classes: int = 60, seed: int = 0
                                             "seconds": 45.5, "reference": "truth" if truth else "ours"},
                      "colmap_global": {"registered": 103, "compared": 97, "rot_err_deg_median": 0.432,
                                        "rot_err_deg_max": 3.5, "pos_err_m_median": 0.0234, "seconds": 30.25,
-                                       "reference": reference},
+                                       "reference": reference,
+                                       "models": [{"model": 0, "component": 0, "registered": 60,
+                                                   "compared": 57, "rot_err_deg_median": 0.412,
+                                                   "rot_err_deg_max": 3.5, "pos_err_m_median": 0.0222},
+                                                  {"model": 1, "component": 1, "registered": 43,
+                                                   "compared": 40, "rot_err_deg_median": 0.456,
+                                                   "rot_err_deg_max": 1.75, "pos_err_m_median": 0.0245}]},
                      "speedup_vs_colmap_incremental": 3.64}
     metrics = {"classes": CLASSES_METRICS | (TRUTH_METRICS if truth else {}), "poses": poses_metrics,
                "filtering": filtering, "decomposition": decomposition, "landmarks": landmarks}

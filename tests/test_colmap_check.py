@@ -8,8 +8,9 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb.camera import Camera
-from landmarkdb.colmap_check import (colmap_camera, map_database, metric_poses,
-                                     reconstruction_poses, write_database)
+from landmarkdb.colmap_check import (colmap_camera, component_pairs, image_components,
+                                     map_database, metric_poses, reconstruction_poses,
+                                     write_database)
 from landmarkdb.motion import class_correspondences
 from landmarkdb.pose_metrics import compare
 
@@ -59,19 +60,41 @@ def test_database_holds_our_keypoints_and_matches(database):
 @pytest.mark.parametrize("mapper", ["incremental", "global"])
 def test_mappers_reconstruct_the_synthetic_views(database, mapper):
     views, _, names, _, root, _ = database
-    rec, seconds = map_database(mapper, root / "database.db", root / "images", root / mapper,
-                                threads=1, seed=0)
+    models, seconds = map_database(mapper, root / "database.db", root / "images", root / mapper,
+                                   threads=1, seed=0)
     assert seconds > 0 and (root / mapper / "0" / "images.bin").exists()
-    q, c, reg = reconstruction_poses(rec, names)
+    assert len(models) == 1
+    q, c, reg = reconstruction_poses(models[0], names)
     assert reg.all()
     truth = (views.q_cam_from_world, views.centres, np.ones(len(names), dtype=bool))
     m = compare(q, c, reg, *truth)
     assert m["rot_err_deg_median"] < 0.2 and m["pos_err_m_median"] < 0.01
     targets = np.c_[views.nominal_xy[views.pose_of_image], np.zeros(len(names))]
-    qm, cm, regm = metric_poses(rec, names, targets)
-    assert regm.all() and np.median(np.linalg.norm(cm - targets, axis=1)) < 0.05
+    _, cm, regm, which = metric_poses(models, names, targets)
+    assert regm.all() and (which == 0).all()
+    assert np.median(np.linalg.norm(cm - targets, axis=1)) < 0.05
 
 
-def test_an_empty_model_registers_nothing():
-    q, c, reg = metric_poses(None, ["a", "b", "c"], np.zeros((3, 3)))
-    assert not reg.any() and np.isnan(q).all() and np.isnan(c).all()
+def test_mapper_options_are_set_by_name_and_unknown_ones_refused(database, tmp_path):
+    _, _, names, _, root, _ = database
+    options = {"mapper.ba_num_iterations": 1, "mapper.skip_retriangulation": True}
+    models, _ = map_database("global", root / "database.db", root / "images", tmp_path / "a",
+                             threads=1, seed=0, options=options)
+    assert reconstruction_poses(models[0], names)[2].all()
+    with pytest.raises(ValueError, match="no numeric option 'mapper.no_such_option'"):
+        map_database("global", root / "database.db", root / "images", tmp_path / "b",
+                     threads=1, seed=0, options={"mapper.no_such_option": 1})
+
+
+def test_no_model_registers_nothing():
+    q, c, reg, which = metric_poses([], ["a", "b", "c"], np.zeros((3, 3)))
+    assert not reg.any() and np.isnan(q).all() and np.isnan(c).all() and (which == -1).all()
+
+
+def test_components_of_the_image_graph():
+    # images 0-1-2 and 3-4 are linked; the pair 2-5 has too few matches, image 6 has none
+    a, b = np.array([1, 0, 3, 2]), np.array([2, 1, 4, 5])
+    matches = [np.zeros((n, 2), np.uint32) for n in (20, 30, 15, 14)]
+    assert image_components(7, a, b, matches, min_num_inliers=15) == [[0, 1, 2], [3, 4]]
+    la, lb, lm = component_pairs([3, 4], a, b, matches)
+    assert la.tolist() == [0] and lb.tolist() == [1] and len(lm) == 1 and len(lm[0]) == 15

@@ -67,3 +67,53 @@ def test_a_straight_drive_is_compared_by_its_rotations_and_a_lean_is_seen():
     assert m["rot_err_deg_max"] < 1e-6 and m["pos_err_m_median"] < 1e-9
     # ... while the up direction, compared without alignment, shows the lean
     assert np.isclose(m["tilt_err_deg_median"], 3.0, atol=0.01)
+
+
+def test_separate_models_are_each_aligned_on_their_own_and_pooled():
+    # two models in different gauges (COLMAP, one per image-graph component): one similarity
+    # cannot fit both, each model's own does; a perturbed image shows in its model only
+    q, c, reg = poses(12, 4)
+    model = np.repeat([0, 1], 6)
+    est_q, est_c = q.copy(), c.copy()
+    for k, (s, seed) in enumerate([(0.5, 5), (3.0, 6)]):
+        sel = model == k
+        est_q[sel], est_c[sel] = transform_poses(q[sel], c[sel], s,
+                                                 Rotation.random(random_state=seed).as_matrix(),
+                                                 np.full(3, k + 1.0))
+    est_q[7] = quat.multiply(est_q[7], quat.from_matrix(Rotation.from_rotvec([0.05, 0, 0]).as_matrix()))
+    one_gauge = compare(est_q, est_c, reg, q, c, reg)
+    m = compare(est_q, est_c, reg, q, c, reg, model=model)
+    assert one_gauge["rot_err_deg_median"] > 1.0 and "models" not in one_gauge
+    assert m["registered"] == m["compared"] == 12
+    first, second = m["models"]
+    assert first["model"] == 0 and first["compared"] == 6 and first["rot_err_deg_max"] < 1e-6
+    assert second["model"] == 1 and np.isclose(second["rot_err_deg_max"], np.degrees(0.05))
+    assert np.isclose(m["rot_err_deg_max"], np.degrees(0.05)) and m["rot_err_deg_median"] < 1e-6
+
+
+def test_a_model_of_fewer_than_three_compared_images_is_listed_but_not_scored():
+    q, c, reg = poses(8, 7)
+    model = np.array([0, 0, 0, 0, 0, 0, 1, 1])
+    m = compare(q, c, reg, q, c, reg, model=model)
+    assert m["registered"] == 8 and m["compared"] == 6
+    assert m["models"][1] == {"model": 1, "registered": 2, "compared": 0,
+                              "rot_err_deg_median": None, "rot_err_deg_max": None,
+                              "pos_err_m_median": None, "tilt_err_deg_median": None}
+
+
+def test_every_colmap_model_is_reported_with_its_component():
+    q, c, reg = poses(8, 8)
+    methods = {"ours": (q, c, reg), "colmap_incremental": (q, c, reg),
+               "colmap_global": (q, c, reg), "truth": (q, c, reg)}
+    built = [{"component": 0, "sparse": 0, "images": 4, "points3D": 7},
+             {"component": 1, "sparse": 0, "images": 4, "points3D": 9}]
+    timings = {"pairs": {"seconds": 2.0, "candidates": 5, "estimated": 5, "inliers_median": 30},
+               "colmap_database": {"verify_seconds": 3.0, "verified_pairs": 5},
+               "ours": {"fit_seconds": 1.0},
+               "colmap_incremental": {"map_seconds": 9.0, "points3D": 16, "models": built},
+               "colmap_global": {"map_seconds": 4.0, "points3D": 16, "models": built}}
+    model = np.repeat([0, 1], 4)
+    m = poses_metrics(methods, timings, {"colmap_incremental": model, "colmap_global": model})
+    assert "models" not in m["ours"]
+    assert [(e["model"], e["component"], e["points3D"], e["compared"])
+            for e in m["colmap_global"]["models"]] == [(0, 0, 7, 4), (1, 1, 9, 4)]

@@ -84,6 +84,12 @@ def test_full_report_shows_every_section_with_its_numbers(full):
     ours = _table_row(page, "ours")
     assert ours[0] == f"101 / {h.fmt(data.poses.num_rows)}"
     assert ours[2:6] == ["1.23", "5.68", "0.0456", "12.5"]
+    # every COLMAP model scored on its own row, below the method's pooled one
+    n = h.fmt(data.poses.num_rows)
+    assert _table_row(page, "COLMAP global")[0] == f"103 / {n}"
+    assert _table_row(page, "COLMAP global, model 0 (component 0)")[:5] == [
+        f"60 / {n}", "57", "0.412", "3.50", "0.0222"]
+    assert _table_row(page, "COLMAP global, model 1 (component 1)")[:3] == [f"43 / {n}", "40", "0.456"]
     f = data.metrics["filtering"]
     assert _table_row(page, "classes after filtering") == [h.fmt(f["classes_after"]), "554"]
     assert _table_row(page, "visibility region size after: median (poses)")[1] == "23"

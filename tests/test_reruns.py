@@ -8,6 +8,7 @@ of the very same workflow.
 from __future__ import annotations
 
 import glob
+import json
 import os
 import re
 import shutil
@@ -162,7 +163,7 @@ def interrupted_run(tiny_run, tmp_path_factory):
     wait_for(root, f"{DATA}/logs/poses/colmap_database.log", proc)
     interrupt(proc, signal.SIGTERM)
     seen["term"] = state(root)
-    seen["term"]["database"] = (root / DATA / "colmap" / "database.db").exists()
+    seen["term"]["database"] = (root / DATA / "colmap" / "databases").exists()
     seen["term"]["poses_done"] = (root / DATA / "poses.parquet").exists()
     seen["final"] = snakemake(root, "--cores", "2", "--rerun-incomplete", *TINY)
     return root, seen
@@ -182,7 +183,7 @@ def test_interrupted_runs_leave_no_partial_artifacts(interrupted_run):
     # SIGTERM: Snakemake stops its jobs, deletes their outputs and releases the lock
     assert not term["poses_done"]
     assert term["unreadable"] == [] and term["alive"] == [] and term["locks"] == []
-    assert not term["database"], "the half-written COLMAP database of the killed job must be gone"
+    assert not term["database"], "the half-written COLMAP databases of the killed job must be gone"
     final = seen["final"]
     assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
 
@@ -274,8 +275,10 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     seed = cfg["poses"]["seed"] + 1
     poses_seed = ("--configfile", overlay(tmp_path / "ps.yaml", {"poses": {"seed": seed}}))
     plan = planned(root, *poses_seed, *TINY)
-    fitting = {"poses_colmap_database": 1, "poses_ours": 1, "poses_refine": 1, "poses_colmap_map": 2,
-               "poses_gather": 1}
+    # COLMAP: the databases, both mappers per image-graph component, one merge per mapper
+    components = len(json.loads((root / DATA / "colmap" / "components.json").read_text())["components"])
+    fitting = {"poses_colmap_database": 1, "poses_ours": 1, "poses_refine": 1,
+               "poses_colmap_map": 2 * components, "poses_colmap_merge": 2, "poses_gather": 1}
     assert {r: plan.get(r) for r in fitting} == fitting
     assert plan["landmarks"] >= n and "decompose" not in plan  # the decompositions need no poses
     assert not set(plan) & {"render_dataset", "features_chunk", "classes_match", "poses_pairs",
@@ -287,5 +290,6 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     changed = {f for f in before if before[f] != after[f]}
     assert changed == {"poses/ours.parquet", "poses/ours_refined.parquet",
                        "poses/colmap_incremental.parquet", "poses/colmap_global.parquet",
-                       "poses.parquet"}
+                       "poses.parquet", *(f"poses/colmap_{m}/{k}.parquet" for m in ("incremental", "global")
+                                          for k in range(components))}
     assert read_provenance(root / DATA / "poses/ours.parquet")["params"]["seed"] == seed

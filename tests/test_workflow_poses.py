@@ -65,12 +65,23 @@ def test_metrics_and_colmap_files(tiny_run):
     assert refined["seconds"] == ours["seconds"] + refined["refine_seconds"]
     assert refined["images_refined"] + refined["images_not_refined"] == ours["registered"]
     assert ours["camera_tilt_deg_median"] >= 0 and "unregistered_images" in ours
-    db = pycolmap.Database.open(data / "colmap" / "database.db")
-    try:
-        assert db.num_images() == metrics["images"]
-        assert db.num_matched_image_pairs() == metrics["pairs"]["candidates"]
-    finally:
-        db.close()
+    # one database per image-graph component, together every image that has a pair
+    components = json.loads((data / "colmap" / "components.json").read_text())
+    images, pairs = 0, 0
+    for k, names in enumerate(components["components"]):
+        db = pycolmap.Database.open(data / "colmap" / "databases" / f"{k}.db")
+        try:
+            assert sorted(i.name for i in db.read_all_images()) == sorted(names)
+            images, pairs = images + db.num_images(), pairs + db.num_matched_image_pairs()
+        finally:
+            db.close()
+    assert images + components["images_in_no_component"] == metrics["images"]
+    assert 0 < pairs <= metrics["pairs"]["candidates"]
     for mapper in ("incremental", "global"):
-        models = list((data / "colmap" / mapper / "sparse").glob("*/images.bin"))
-        assert models or metrics[f"colmap_{mapper}"]["registered"] == 0
+        # every model of every component is scored, and each image is in at most one
+        built = sorted((data / "colmap").glob(f"*/{mapper}/sparse/*/images.bin"))
+        m = metrics[f"colmap_{mapper}"]
+        assert len(m.get("models", [])) == len(built)
+        assert sum(e["registered"] for e in m.get("models", [])) == m["registered"]
+        method = poses[(poses.method == f"colmap_{mapper}") & poses.registered]
+        assert set(method.model) <= {e["model"] for e in m.get("models", [])}

@@ -7,6 +7,11 @@ matches plus the two-view geometry that COLMAP's own verification
 incremental mapper and its global mapper (GLOMAP) then reconstruct from that database with the
 intrinsics held fixed. The database and the models stay on disk for COLMAP's GUI.
 
+Images that no chain of candidate pairs links can share no model, so the check runs once per
+connected component of the image graph (:func:`image_components`; on the room preset one per
+heading): each component gets its own database and mapper runs, and every model a mapper builds
+is kept and scored after its own alignment (:func:`metric_poses`), not only the largest.
+
 Pixel convention: OpenCV puts the centre of the top-left pixel at (0, 0), COLMAP at (0.5, 0.5),
 so keypoints and the principal point are shifted by +0.5 px on the way in; normalised image
 coordinates, and so every pose, are unchanged.
@@ -17,6 +22,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import networkx as nx
 import numpy as np
 import pycolmap
 
@@ -34,6 +40,30 @@ def colmap_camera(camera: Camera) -> pycolmap.Camera:
                                   camera.cy + _PIXEL_SHIFT])
     cam.has_prior_focal_length = True
     return cam
+
+
+def image_components(n_images: int, a: np.ndarray, b: np.ndarray, matches: list[np.ndarray], *,
+                     min_num_inliers: int) -> list[list[int]]:
+    """Connected components of the image graph whose edges are the candidate pairs (a[k], b[k])
+    with at least ``min_num_inliers`` matches (fewer can never pass COLMAP's verification).
+
+    Components of at least two images, each sorted, ordered by their first image index: a
+    deterministic numbering for the per-component jobs. Images without such a pair are in none.
+    """
+    graph = nx.Graph()
+    graph.add_nodes_from(range(n_images))
+    graph.add_edges_from((x, y) for x, y, m in zip(a.tolist(), b.tolist(), matches)
+                         if len(m) >= min_num_inliers)
+    return sorted(sorted(c) for c in nx.connected_components(graph) if len(c) >= 2)
+
+
+def component_pairs(members: list[int], a: np.ndarray, b: np.ndarray, matches: list[np.ndarray]
+                    ) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """The pairs inside one component, their images renumbered 0..len(members) − 1."""
+    local = np.full(max(int(a.max(initial=-1)), int(b.max(initial=-1)), max(members)) + 1, -1)
+    local[members] = np.arange(len(members))
+    keep = np.flatnonzero((local[a] >= 0) & (local[b] >= 0))
+    return local[a[keep]], local[b[keep]], [matches[k] for k in keep.tolist()]
 
 
 def write_database(path: str | Path, camera: Camera, names: list[str], xy: list[np.ndarray],
@@ -75,11 +105,14 @@ def write_database(path: str | Path, camera: Camera, names: list[str], xy: list[
 
 
 def map_database(mapper: str, database: str | Path, image_dir: str | Path,
-                 output_dir: str | Path, *, threads: int, seed: int
-                 ) -> tuple[pycolmap.Reconstruction | None, float]:
-    """Run COLMAP's incremental or global mapper; the largest model and the mapping time.
+                 output_dir: str | Path, *, threads: int, seed: int,
+                 options: dict[str, bool | int | float] | None = None
+                 ) -> tuple[list[pycolmap.Reconstruction], float]:
+    """Run COLMAP's incremental or global mapper; every model it built (model k is the one in
+    output_dir/<k>/, COLMAP's layout) and the mapping time. Intrinsics are not refined.
 
-    Models are written to output_dir/<k>/ (COLMAP's layout); intrinsics are not refined.
+    ``options`` sets pipeline options by their pycolmap name, dotted for nested ones
+    (``mapper.ba_global_ignore_redundant_points3D``); ValueError for a name pycolmap lacks.
     """
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -99,15 +132,26 @@ def map_database(mapper: str, database: str | Path, image_dir: str | Path,
         run = pycolmap.global_mapping
     else:
         raise ValueError(f"mapper must be one of {MAPPERS}, got {mapper!r}")
+    for name, value in (options or {}).items():
+        _set_option(opts, name, value)
     opts.num_threads = threads
     opts.random_seed = seed
     start = time.perf_counter()
     models = run(database, image_dir, output_dir, options=opts)
     seconds = time.perf_counter() - start
-    if not models:
-        return None, seconds
-    best = max(models.values(), key=lambda r: r.num_reg_images())
-    return best, seconds
+    return [models[k] for k in sorted(models)], seconds
+
+
+def _set_option(opts, name: str, value: float) -> None:
+    """Set the (dotted) pycolmap option ``name``, keeping its type."""
+    *path, last = name.split(".")
+    target = opts
+    for part in path:
+        target = getattr(target, part, None)
+    current = getattr(target, last, None)
+    if target is None or current is None or not isinstance(current, (bool, int, float)):
+        raise ValueError(f"{type(opts).__name__} has no numeric option {name!r}")
+    setattr(target, last, type(current)(value))
 
 
 def reconstruction_poses(rec: pycolmap.Reconstruction | None, names: list[str]
@@ -132,12 +176,20 @@ def reconstruction_poses(rec: pycolmap.Reconstruction | None, names: list[str]
     return q, c, reg
 
 
-def metric_poses(rec: pycolmap.Reconstruction | None, names: list[str], targets: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Poses of a model moved onto ``targets`` (n, 3) by a similarity over its registered
-    images; nothing is registered when fewer than 3 images are (no similarity to fit)."""
-    q, c, reg = reconstruction_poses(rec, names)
-    if reg.sum() < 3:
-        return np.full_like(q, np.nan), np.full_like(c, np.nan), np.zeros_like(reg)
-    q, c = align_poses(q, c, reg, targets)
-    return q, c, reg
+def metric_poses(models: list[pycolmap.Reconstruction], names: list[str], targets: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Poses of every model, each moved onto ``targets`` (n, 3) by its own similarity over its
+    registered images, and per image the index of its model (−1: in none). A model of fewer
+    than 3 images registers nothing (no similarity to fit); an image already placed by an
+    earlier model keeps that one."""
+    n = len(names)
+    q, c = np.full((n, 4), np.nan), np.full((n, 3), np.nan)
+    model = np.full(n, -1, dtype=np.int64)
+    for k, rec in enumerate(models):
+        qk, ck, reg = reconstruction_poses(rec, names)
+        reg &= model < 0
+        if reg.sum() < 3:
+            continue
+        qk, ck = align_poses(qk, ck, reg, targets)
+        q[reg], c[reg], model[reg] = qk[reg], ck[reg], k
+    return q, c, model >= 0, model

@@ -9,8 +9,9 @@ directions projected onto it. Images whose centres lie within ``merge_radius`` o
 (complete linkage) are one pose, and the poses are snapped to a grid of ``spacing``.
 
 Export: a dataset's results become a COLMAP database and a sparse model. The database is the poses
-stage's ``colmap/database.db`` (our keypoints, the class matches of every candidate pair and
-COLMAP's verified two-view geometries; see :mod:`landmarkdb.colmap_check`) with our SIFT
+stage's per-component ``colmap/databases/<component>.db`` merged into one (our keypoints, the class
+matches of every candidate pair and COLMAP's verified two-view geometries; see
+:mod:`landmarkdb.colmap_check`) with our SIFT
 descriptors added; the model holds one method's poses from ``poses.parquet`` (``ours`` by default)
 with the database's camera, image ids and keypoints, and the 3-D points that COLMAP's point
 triangulator finds from the database's verified matches with those poses held fixed.
@@ -331,18 +332,42 @@ def _image_descriptors(features: pa.Table, name: str, n_keypoints: int, source: 
     return out
 
 
+def _merge_databases(sources: list[Path], merged: Path) -> None:
+    """One database of the poses stage's per-component ones (COLMAP's database merger: images
+    renumbered, one camera per component); InputError naming an unreadable one."""
+    merged.unlink(missing_ok=True)
+    shutil.copyfile(sources[0], merged)
+    for source in sources:
+        try:
+            pycolmap.Database.open(source).close()
+        except (RuntimeError, ValueError) as exc:
+            raise InputError(source, f"not a readable COLMAP database ({shown(str(exc), 200)}); make "
+                                     f"it again with: snakemake --cores 2 --forcerun {source}") from None
+    for source in sources[1:]:
+        step = merged.with_name(merged.name + ".merging")
+        step.unlink(missing_ok=True)
+        first, second, both = (pycolmap.Database.open(f) for f in (merged, source, step))
+        try:
+            pycolmap.Database.merge(first, second, both)
+        finally:
+            for db in (first, second, both):
+                db.close()
+        step.replace(merged)
+
+
 def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, method: str = "ours",
                  text: bool = False) -> pycolmap.Reconstruction:
     """Write out_dir/database.db and out_dir/sparse/0/ (a COLMAP model of ``method``'s poses).
 
     Needs the dataset's images/, features.parquet, poses.parquet and the poses stage's
-    colmap/database.db. Unregistered images are left out of the model; the database keeps every
-    image. Points are triangulated with the poses fixed (they stay exactly as fitted).
+    databases (colmap/databases/<component>.db, merged into one). Unregistered images are left
+    out of the model; the database keeps every image of a component. Points are triangulated with the poses fixed (they stay exactly as fitted).
     """
     root = Path(dataset_dir)
-    source_db = root / "colmap" / "database.db"
-    if not source_db.is_file():
-        raise InputError(source_db, "not found: run the poses stage first (it writes the database)")
+    sources = sorted((root / "colmap" / "databases").glob("*.db"), key=lambda f: int(f.stem))
+    if not sources:
+        raise InputError(root / "colmap" / "databases",
+                         "no database: run the poses stage first (it writes them)")
     read_camera(root / "camera.yaml")  # the dataset must still be valid
     fitted = read_parquet(root / "poses.parquet", ["image", "method", *QUAT_CFW, *CENTRE, "registered"])
     methods = sorted(set(fitted.column("method").to_pylist()))
@@ -353,12 +378,8 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     database = out / "database.db"
-    shutil.copyfile(source_db, database)
-    try:
-        db = pycolmap.Database.open(database)
-    except (RuntimeError, ValueError) as exc:
-        raise InputError(source_db, f"not a readable COLMAP database ({shown(str(exc), 200)}); make it "
-                                    f"again with: snakemake --cores 2 --forcerun {source_db}") from None
+    _merge_databases(sources, database)
+    db = pycolmap.Database.open(database)
     try:
         cameras = db.read_all_cameras()
         images = {im.name: im for im in db.read_all_images()}
@@ -382,7 +403,7 @@ def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, 
         if not reg:
             continue
         if name not in images:
-            raise InputError(root / "poses.parquet", f"image {name!r} is not in {source_db}")
+            raise InputError(root / "poses.parquet", f"image {name!r} is in no database of {root}/colmap/databases")
         im = images[name]
         rot = pycolmap.Rotation3d(np.r_[qi[1:], qi[0]] / np.linalg.norm(qi))  # x, y, z, w
         pose = pycolmap.Rigid3d(rot, -rot.matrix() @ ci)

@@ -148,9 +148,11 @@ def read_pair_inliers(table: pa.Table, names: list[str], source: str
 
 def poses_table(method: str, names: list[str], q_cam_from_world: np.ndarray,
                 centres: np.ndarray, registered: np.ndarray,
-                reason: np.ndarray | None = None) -> pa.Table:
+                reason: np.ndarray | None = None, model: np.ndarray | None = None) -> pa.Table:
     """Rows of poses.parquet for one method: null pose where not registered, and in
-    ``unregistered_reason`` why (the method's reason, else "not registered by <method>")."""
+    ``unregistered_reason`` why (the method's reason, else "not registered by <method>");
+    ``model`` numbers the method's separate models, each in its own gauge (COLMAP builds one or
+    more per image-graph component; 0 for a method with one), null where not registered."""
     n = len(names)
     registered = np.asarray(registered, dtype=bool)
     if reason is None:
@@ -161,6 +163,8 @@ def poses_table(method: str, names: list[str], q_cam_from_world: np.ndarray,
              for k, c in enumerate(QUAT_CFW)}
     cols |= {c: pa.array(centres[:, k], mask=~registered) for k, c in enumerate(CENTRE)}
     cols["registered"] = pa.array(registered)
+    cols["model"] = pa.array(np.zeros(n, np.int32) if model is None
+                             else np.asarray(model, np.int32), mask=~registered)
     cols["unregistered_reason"] = pa.array([None if r else x for r, x in
                                             zip(registered.tolist(), list(reason))], pa.string())
     return pa.table(cols)
@@ -187,6 +191,18 @@ def read_method(table: pa.Table, names: list[str], source: str
     c[idx] = np.c_[tuple(_floats(table.column(k)) for k in CENTRE)]
     reg[idx] = np.asarray(table.column("registered"))
     return q, c, reg
+
+
+def read_models(table: pa.Table, names: list[str], source: str) -> np.ndarray:
+    """The ``model`` column of a one-method poses table in ``names`` order (−1 = unregistered;
+    0 for every registered image of a table written before the column existed)."""
+    idx = image_index(table.column("image"), names, source)
+    reg = np.asarray(table.column("registered"))
+    out = np.full(len(names), -1, dtype=np.int64)
+    model = (table.column("model").fill_null(-1).to_numpy() if "model" in table.column_names
+             else np.zeros(table.num_rows, np.int64))
+    out[idx] = np.where(reg, model, -1)
+    return out
 
 
 def _floats(column: pa.ChunkedArray) -> np.ndarray:

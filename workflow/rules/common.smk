@@ -1,4 +1,5 @@
 # Glue shared by all stages: config validation, dataset paths, wildcard constraints.
+import json
 import re
 from pathlib import Path
 
@@ -145,6 +146,18 @@ def sim_optimum_chunks(setting):
     n = min(SIM["optimum"]["worlds"], SIM["worlds"])
     last = -(-n // SIM["worlds_per_chunk"])
     return [f"data/sim/worlds/{setting}/{c}.parquet" for c in range(last)]
+
+
+def colmap_merge_inputs(wildcards):
+    """Inputs of rule poses_colmap_merge: the component list (checkpoint poses_colmap_database)
+    and, per component, the mapper's poses and summary."""
+    root = f"data/{wildcards.dataset}"
+    components = checkpoints.poses_colmap_database.get(dataset=wildcards.dataset).output.components
+    n = len(json.loads(Path(components).read_text())["components"])
+    mapper = f"{root}/poses/colmap_{wildcards.mapper}"
+    return {"components": components, "poses": f"{root}/poses.csv",
+            "models": [f"{mapper}/{c}.parquet" for c in range(n)],
+            "summaries": [f"{mapper}/{c}.json" for c in range(n)]}
 
 
 def poses_gather_inputs(wildcards):

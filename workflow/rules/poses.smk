@@ -1,6 +1,7 @@
 # Stage "poses": pairwise motion, our rotation and translation fit (thesis §6.1), and the COLMAP
 # cross-check on the same keypoints and matches. Pairs first (one job, threaded); then our fit
-# and the two COLMAP mappers run as independent jobs; a last job gathers poses.parquet and metrics.
+# and the COLMAP jobs (per image-graph component) run independently; a last job gathers
+# poses.parquet and metrics.
 
 
 rule poses_pairs:
@@ -67,14 +68,19 @@ rule poses_refine:
         "../scripts/poses_refine.py"
 
 
-rule poses_colmap_database:
+# The COLMAP cross-check, per connected component of the image graph (one per heading on room):
+# one job writes the components and a database for each (a checkpoint: their count is known once
+# the pairs are), then both mappers run per component, then one job per mapper gathers every
+# model of every component into one table.
+checkpoint poses_colmap_database:
     input:
         pairs="data/{dataset}/pairs.parquet",
         features="data/{dataset}/features.parquet",
         poses="data/{dataset}/poses.csv",
         camera="data/{dataset}/camera.yaml",
     output:
-        database="data/{dataset}/colmap/database.db",
+        components="data/{dataset}/colmap/components.json",
+        databases=directory("data/{dataset}/colmap/databases"),
         summary="data/{dataset}/poses/colmap_database.json",
     params:
         colmap=config["poses"]["colmap"],
@@ -89,29 +95,46 @@ rule poses_colmap_database:
 
 rule poses_colmap_map:
     input:
-        database="data/{dataset}/colmap/database.db",
+        components="data/{dataset}/colmap/components.json",
+        database="data/{dataset}/colmap/databases/{component}.db",
         images="data/{dataset}/images",
         poses="data/{dataset}/poses.csv",
     output:
-        model=directory("data/{dataset}/colmap/{mapper}"),
-        poses="data/{dataset}/poses/colmap_{mapper}.parquet",
-        summary="data/{dataset}/poses/colmap_{mapper}.json",
+        model=directory("data/{dataset}/colmap/{component}/{mapper}"),
+        poses="data/{dataset}/poses/colmap_{mapper}/{component}.parquet",
+        summary="data/{dataset}/poses/colmap_{mapper}/{component}.json",
     wildcard_constraints:
         mapper="incremental|global",
+        component=r"\d+",
     params:
+        options=lambda wildcards: config["poses"]["colmap"][wildcards.mapper],
         seed=config["poses"]["seed"],
     # One thread: COLMAP's mappers are not bit-reproducible on several (room-tiny, 2 threads:
     # the global mapper's camera centres differed by ~1e-12 m from run to run, and one run in four
     # of the incremental mapper gave another secondary model; at 1 thread every run was
-    # identical). The two mapper jobs run side by side instead.
+    # identical). The per-component mapper jobs run side by side instead.
     threads: 1
     log:
-        "data/{dataset}/logs/poses/colmap_{mapper}.log",
-        colmap="data/{dataset}/logs/poses/colmap_{mapper}.colmap.log",
+        "data/{dataset}/logs/poses/colmap_{mapper}/{component}.log",
+        colmap="data/{dataset}/logs/poses/colmap_{mapper}/{component}.colmap.log",
     benchmark:
-        "data/{dataset}/benchmarks/poses/colmap_{mapper}.tsv"
+        "data/{dataset}/benchmarks/poses/colmap_{mapper}/{component}.tsv"
     script:
         "../scripts/poses_colmap_map.py"
+
+
+rule poses_colmap_merge:
+    input:
+        unpack(colmap_merge_inputs),
+    output:
+        poses="data/{dataset}/poses/colmap_{mapper}.parquet",
+        summary="data/{dataset}/poses/colmap_{mapper}.json",
+    wildcard_constraints:
+        mapper="incremental|global",
+    log:
+        "data/{dataset}/logs/poses/colmap_{mapper}.log",
+    script:
+        "../scripts/poses_colmap_merge.py"
 
 
 rule poses_gather:

@@ -8,6 +8,9 @@ $defs:
   positive: {type: number, exclusiveMinimum: 0}
   nonnegative: {type: number, minimum: 0}
   xy: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  colmap_options:  # pycolmap pipeline options by (dotted) name, numeric or boolean values
+    type: object
+    additionalProperties: {type: [number, boolean]}
   mixture:  # simulate: a mixture distribution, list of {p, uniform: [low, high]} or {p, normal: [mean, sd]}
     type: array
     minItems: 1
@@ -291,10 +294,12 @@ properties:
       colmap:
         type: object
         additionalProperties: false
-        required: [min_num_inliers, max_error_px]
+        required: [min_num_inliers, max_error_px, incremental, global]
         properties:
           min_num_inliers: {type: integer, minimum: 5}
           max_error_px: {$ref: "#/$defs/positive"}
+          incremental: {$ref: "#/$defs/colmap_options"}
+          global: {$ref: "#/$defs/colmap_options"}
   simulate:
     type: object
     additionalProperties: false

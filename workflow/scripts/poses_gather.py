@@ -9,7 +9,8 @@ from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_metrics import ESTIMATES, OPTIONAL, poses_metrics
-from landmarkdb.poses_tables import poses_table, read_method, read_reason, read_truth
+from landmarkdb.poses_tables import (poses_table, read_method, read_models, read_reason,
+                                     read_truth)
 
 
 def main(snakemake):
@@ -19,6 +20,7 @@ def main(snakemake):
     present = [*ESTIMATES, *(m for m in OPTIONAL if m in inp.keys())]
     tables = {m: read_parquet(inp[m]) for m in present}
     methods = {m: read_method(tables[m], names, inp[m]) for m in present}
+    models = {m: read_models(tables[m], names, inp[m]) for m in present}
     if "truth" in inp.keys():
         methods["truth"] = read_truth(read_parquet(inp.truth), names, inp.truth)
     load = lambda path: json.loads(open(path).read())  # noqa: E731
@@ -28,12 +30,13 @@ def main(snakemake):
                "colmap_global": load(inp.colmap_global_summary)}
     if "ours_refined" in methods:
         timings["ours_refined"] = load(inp.ours_refined_summary)
-    metrics = poses_metrics(methods, timings)
+    metrics = poses_metrics(methods, timings, {m: models[m] for m in ESTIMATES[1:]})
     for method, m in metrics.items():
         log.info("%s: %s", method, m)
     table = pa.concat_tables([poses_table(m, names, *methods[m],
                                           read_reason(tables[m], names, inp[m])
-                                          if m in tables else None) for m in methods])
+                                          if m in tables else None, models.get(m))
+                              for m in methods])
     # the table's inputs; the JSON summaries feed only the metrics (and hold timings, which
     # would make the provenance, and so the file, differ from run to run)
     write_parquet(table, out.poses, stage="poses", params={},

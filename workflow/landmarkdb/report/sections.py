@@ -196,6 +196,18 @@ def _unregistered_and_tilt(ours: dict | None) -> list[str]:
     return out
 
 
+def _model_rows(label: str, method: dict, images: int) -> list[list]:
+    """One table row per model of a method that built several (COLMAP: one or more per
+    connected component of the image graph), each scored after its own alignment."""
+    models = method.get("models") or []
+    if len(models) < 2:
+        return []
+    return [[f"{label}, model {m.get('model')} (component {h.fmt(m.get('component'))})",
+             f"{h.fmt(m.get('registered'))} / {h.fmt(images)}", m.get("compared"),
+             m.get("rot_err_deg_median"), m.get("rot_err_deg_max"), m.get("pos_err_m_median"), None,
+             None] for m in models]
+
+
 def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
     p = data.metrics.get("poses", {})
     images = p.get("images", data.poses.num_rows)
@@ -208,6 +220,7 @@ def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
                      e.get("compared"), e.get("rot_err_deg_median"), e.get("rot_err_deg_max"),
                      e.get("pos_err_m_median"), e.get("seconds"), fg.METHOD_LABELS.get(e.get("reference"),
                                                                                          e.get("reference"))])
+        rows += _model_rows(fg.METHOD_LABELS[m], e, images)
     truth = data.has_truth()
     if truth and rows:
         rows.append([fg.METHOD_LABELS["truth"], f"{h.fmt(images)} / {h.fmt(images)}", None, 0.0, 0.0, 0.0,
@@ -215,7 +228,11 @@ def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
     parts = [h.paragraph("Every method starts from the same keypoints and matches. Errors are taken "
                          "after the similarity that best maps a method's camera centres onto the "
                          "reference's; seconds count pair estimation and fit (ours) or COLMAP's "
-                         "two-view verification and mapping.")]
+                         "two-view verification and mapping. COLMAP runs once per connected "
+                         "component of the image graph and may build several models (each in its "
+                         "own gauge): its row counts the images of every model and pools their "
+                         "errors, each model aligned on its own; the rows below it score each "
+                         "model.")]
     if rows:
         parts.append(h.table(["method", "registered", "compared", "rotation error median (deg)",
                               "rotation error max (deg)", "position error median (m)", "seconds",

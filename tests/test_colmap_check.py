@@ -11,6 +11,7 @@ from landmarkdb.camera import Camera
 from landmarkdb.colmap_check import (colmap_camera, component_pairs, image_components,
                                      map_database, metric_poses, reconstruction_poses,
                                      write_database)
+from landmarkdb.errors import InputError
 from landmarkdb.motion import class_correspondences
 from landmarkdb.pose_metrics import compare
 
@@ -81,7 +82,7 @@ def test_mapper_options_are_set_by_name_and_unknown_ones_refused(database, tmp_p
     models, _ = map_database("global", root / "database.db", root / "images", tmp_path / "a",
                              threads=1, seed=0, options=options)
     assert reconstruction_poses(models[0], names)[2].all()
-    with pytest.raises(ValueError, match="no numeric option 'mapper.no_such_option'"):
+    with pytest.raises(InputError, match="poses.colmap.global: .* option 'mapper.no_such_option'"):
         map_database("global", root / "database.db", root / "images", tmp_path / "b",
                      threads=1, seed=0, options={"mapper.no_such_option": 1})
 

@@ -31,8 +31,9 @@ set-resources:
   filter_visibility: {mem_mb: 1000, runtime: 10}     # 1.5 s, 0.26 GB
   poses_pairs: {mem_mb: 2000, runtime: 10}           # 38 s, 0.97 GB
   poses_ours: {mem_mb: 1000, runtime: 10}            # 26 s, 0.40 GB
-  poses_colmap_database: {mem_mb: 1000, runtime: 30} # 129 s, 0.39 GB
-  poses_colmap_map: {mem_mb: 2000, runtime: 120}     # incremental ~300-800 s, global ~100-330 s, 0.45 GB
+  poses_colmap_database: {mem_mb: 1000, runtime: 30} # all components: 52 s CPU (441 s wall at load ~25), 0.39 GB
+  poses_colmap_map: {mem_mb: 1000, runtime: 60}      # one component of 300 images: see README (COLMAP cross-check)
+  poses_colmap_merge: {mem_mb: 1000, runtime: 10}
   poses_refine: {mem_mb: 2000, runtime: 20}         # room: 20 s CPU
   poses_gather: {mem_mb: 1000, runtime: 10}
   decompose: {mem_mb: 1000, runtime: 10}             # 2-26 s per setting, 0.39 GB

@@ -28,6 +28,7 @@ import pycolmap
 
 from .alignment import align_poses
 from .camera import Camera
+from .errors import InputError
 
 MAPPERS = ("incremental", "global")
 _PIXEL_SHIFT = 0.5
@@ -112,7 +113,8 @@ def map_database(mapper: str, database: str | Path, image_dir: str | Path,
     output_dir/<k>/, COLMAP's layout) and the mapping time. Intrinsics are not refined.
 
     ``options`` sets pipeline options by their pycolmap name, dotted for nested ones
-    (``mapper.ba_global_ignore_redundant_points3D``); ValueError for a name pycolmap lacks.
+    (``mapper.ba_global_ignore_redundant_points3D``, config ``poses.colmap.<mapper>``); an
+    InputError names a non-numeric or unknown one.
     """
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
@@ -133,7 +135,9 @@ def map_database(mapper: str, database: str | Path, image_dir: str | Path,
     else:
         raise ValueError(f"mapper must be one of {MAPPERS}, got {mapper!r}")
     for name, value in (options or {}).items():
-        _set_option(opts, name, value)
+        if not _set_option(opts, name, value):
+            raise InputError("config.yaml", f"poses.colmap.{mapper}: {type(opts).__name__} has no "
+                                            f"numeric or boolean option {name!r}")
     opts.num_threads = threads
     opts.random_seed = seed
     start = time.perf_counter()
@@ -142,16 +146,17 @@ def map_database(mapper: str, database: str | Path, image_dir: str | Path,
     return [models[k] for k in sorted(models)], seconds
 
 
-def _set_option(opts, name: str, value: float) -> None:
-    """Set the (dotted) pycolmap option ``name``, keeping its type."""
+def _set_option(opts, name: str, value: float) -> bool:
+    """Set the (dotted) pycolmap option ``name``, keeping its type; False if there is none."""
     *path, last = name.split(".")
     target = opts
     for part in path:
         target = getattr(target, part, None)
     current = getattr(target, last, None)
     if target is None or current is None or not isinstance(current, (bool, int, float)):
-        raise ValueError(f"{type(opts).__name__} has no numeric option {name!r}")
+        return False
     setattr(target, last, type(current)(value))
+    return True
 
 
 def reconstruction_poses(rec: pycolmap.Reconstruction | None, names: list[str]

@@ -69,7 +69,7 @@ def main() -> None:
     if (data / "gt" / "cameras.parquet").exists():
         truth = read_truth(read_parquet(data / "gt" / "cameras.parquet"), names, "gt")
     p = cfg["pairs"]
-    rows, times = {}, {}
+    rows, times, model_of = {}, {}, {}
 
     load_before = os.getloadavg()
     start = time.perf_counter()
@@ -122,10 +122,12 @@ def main() -> None:
         for mapper in ("incremental", "global"):
             db = tmp / f"{mapper}.db"
             shutil.copyfile(tmp / "database.db", db)
-            rec, seconds = map_database(mapper, db, tmp / "images", tmp / mapper,
-                                        threads=args.threads, seed=cfg["seed"])
+            models, seconds = map_database(mapper, db, tmp / "images", tmp / mapper,
+                                           threads=args.threads, seed=cfg["seed"],
+                                           options=cfg["colmap"][mapper])
             times[f"colmap_{mapper}_map"] = seconds
-            rows[f"colmap_{mapper}"] = metric_poses(rec, names, targets)
+            q, c, reg, model = metric_poses(models, names, targets)
+            rows[f"colmap_{mapper}"], model_of[f"colmap_{mapper}"] = (q, c, reg), model
 
     total = {"ours": times["ours_pairs"] + times["ours_fit"],
              "ours_refined": times["ours_pairs"] + times["ours_fit"] + times.get("ours_refine", 0),
@@ -140,7 +142,7 @@ def main() -> None:
     report = {"dataset": args.dataset, "images": len(names), "pairs": len(corr),
               "times": times, "methods": {}}
     for method, (q, c, reg) in rows.items():
-        m = (compare(q, c, reg, *truth) if truth is not None
+        m = (compare(q, c, reg, *truth, model=model_of.get(method)) if truth is not None
              else {"registered": int(reg.sum()), "rot_err_deg_median": None,
                    "rot_err_deg_max": None, "pos_err_m_median": None})
         m["seconds"] = total[method]

@@ -295,7 +295,7 @@ def test_audit_of_a_fresh_run_is_all_ok(audited):
                  "metrics/classes.json"):
         assert f"data/room-tiny/{name}" in status, out
     assert "reports/room-tiny/index.html" in status and out.rstrip().endswith("all ok")
-    for name in ("images", "colmap/incremental", "colmap/database.db", "poses/ours.json"):
+    for name in ("images", "colmap/0/incremental", "colmap/databases", "poses/ours.json"):
         assert f"data/room-tiny/{name}" in status, out  # folders and files with a digest sidecar
     assert not any(p.endswith(".provenance.json") for p in status), out
 

@@ -225,7 +225,7 @@ def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):
     ours, theirs = sidecar_records(tiny_run), sidecar_records(root)
     assert ours.keys() == theirs.keys()
     for name in ("data/room-tiny/images", "data/room-tiny/metrics/classes.json", "reports/room-tiny/index.html",
-                 "reports/room-tiny/metrics.json", "data/room-tiny/colmap/incremental"):
+                 "reports/room-tiny/metrics.json", "data/room-tiny/colmap/0/incremental"):
         assert name in ours
     differ = {f for f in ours if ours[f][DIGEST_KEY] != theirs[f][DIGEST_KEY]}
     assert differ <= TIMED, f"not byte-identical: {sorted(differ - TIMED)}"

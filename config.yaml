@@ -68,6 +68,40 @@ render:
         repeated_posters: 2
         floor_tile_m: 0.6
       supersampling: 2
+    # The thesis's room at 4x its sampling area, for benchmarks/scale.py (not in the default run):
+    # a 12 m x 6 m area at 25 cm (48 x 24 poses), 4 headings each = 4,608 images; the walls, posters
+    # and boxes grow with it so that a pose sees a scene like room's (--config dataset=room-large).
+    room-large:
+      seed: 11
+      room_size: [14.75, 9.0, 2.6]
+      grid:
+        shape: [48, 24]
+        spacing: 0.25
+        origin: [1.5, 1.6]
+      headings_deg: [0, 90, 180, 270]
+      camera:
+        width: 640
+        height: 480
+        hfov_deg: 60.0
+        height_m: 1.0
+      jitter:
+        position_m: 0.02
+        yaw_deg: 1.0
+        tilt_deg: 0.3
+      exposure:
+        gain_sigma: 0.05
+        noise_sigma: 1.0
+      obstacles:
+        - [2.6, 7.75, 3.6, 8.35, 0.8]
+        - [9.6, 7.7, 10.8, 8.4, 1.1]
+        - [6.0, 0.3, 7.2, 1.3, 1.0]
+        - [13.6, 0.55, 14.2, 1.65, 1.4]
+      textures:
+        texels_per_m: 400
+        posters: 33           # the walls' 38 slots of 1.15 m, as room's 22 are: 33 + 5 copies
+        repeated_posters: 5
+        floor_tile_m: 0.6
+      supersampling: 3
 
 # --- Stage "features": SIFT keypoints and descriptors (OpenCV) -------------------------------
 features:
@@ -347,6 +381,7 @@ localize:
                               # uniformly random base yaw) and single-image queries (random yaw)
       room: {poses: 300, single: 300}
       room-tiny: {poses: 6, single: 6}
+      room-large: {poses: 300, single: 300}  # as room's: the database grows, not the query set
   points:                     # 3-D landmarks (points.parquet): retained classes triangulated from the
                               # fitted poses (poses.parquet, method ours)
     max_ray_residual_deg: 0.5 # a member whose viewing ray misses the point by more is dropped (deg;
@@ -391,6 +426,7 @@ tracking:
   trajectories:               # per preset: free-floor margin around the sampling area (m) and paths (name: frames)
     room: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}
     room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}
+    room-large: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}  # as room's
   databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)
   floor:                      # free floor of paths, unknown starts and kidnappings: the sampling area
     margin_m: 0.5             # ... (grid bounding box) grown by this margin (m; a preset's own above),
@@ -436,3 +472,9 @@ tracking:
     max_error_m: 0.2          # a frame is within when its position error is at most this (m; seed 001)
     max_error_deg: 6.0        # ... and its heading error at most this (deg; seed 001)
     stable_frames: 10         # converged/recovered: the first frame from which this many are within
+
+# --- Stage "report": metrics.json and the HTML page --------------------------------------------
+report:
+  stage_times:                # the "stage_times" entry of metrics.json (landmarkdb/report/times.py)
+    workers: [1, 2, 4, 8, 32] # numbers of workers (cores or cluster jobs) for which the run's wall time is
+                              # predicted from the measured job times (list scheduling on the job DAG)

@@ -8,6 +8,11 @@ rule metrics:
         "reports/{dataset}/metrics.json",
     log:
         "data/{dataset}/logs/metrics.log",
+    params:
+        # stage_times: the job DAG up to this file (Snakemake's own) and the jobs' benchmark files
+        snakefile=workflow.main_snakefile,
+        benchmarks=lambda w: f"data/{w.dataset}/benchmarks",
+        workers=config["report"]["stage_times"]["workers"],
     script:
         "../scripts/metrics.py"
 

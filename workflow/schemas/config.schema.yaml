@@ -489,3 +489,18 @@ properties:
           max_error_m: {$ref: "#/$defs/positive"}
           max_error_deg: {$ref: "#/$defs/positive"}
           stable_frames: {type: integer, minimum: 1}
+  report:
+    type: object
+    additionalProperties: false
+    required: [stage_times]
+    properties:
+      stage_times:
+        type: object
+        additionalProperties: false
+        required: [workers]
+        properties:
+          workers:
+            type: array
+            items: {type: integer, minimum: 1}
+            minItems: 1
+            uniqueItems: true

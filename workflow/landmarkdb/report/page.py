@@ -10,13 +10,14 @@ from pathlib import Path
 from ..artifacts import atomic_path, write_text
 from . import html as h
 from . import sections
-from .localization import localization_section
-from .tracking import tracking_section
 from .data import ReportData
+from .localization import localization_section
+from .times import times_section
+from .tracking import tracking_section
 
 SECTIONS = (sections.dataset_section, sections.classes_section, sections.poses_section,
             sections.filtering_section, sections.regions_section, sections.landmarks_section,
-            localization_section, tracking_section, sections.times_section, sections.raw_metrics_section)
+            localization_section, tracking_section, times_section, sections.raw_metrics_section)
 
 
 @dataclass(frozen=True)

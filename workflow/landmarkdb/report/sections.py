@@ -440,11 +440,6 @@ def landmarks_section(data: ReportData) -> tuple[h.Section, Figures]:
     return h.Section("landmarks", "Landmark database", body), {}
 
 
-def times_section(data: ReportData) -> tuple[h.Section, Figures]:
-    body, figs = times_block(data.benchmarks)
-    return h.Section("times", "Stage times", body), figs
-
-
 def times_block(benchmarks: dict[str, float]) -> tuple[str, Figures]:
     """Table and chart of the benchmarked jobs' seconds, grouped by stage and job."""
     groups = stage_times(benchmarks)

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 
+import pyarrow as pa
 import pytest
+from landmarkdb.report.data import ReportData
 from landmarkdb.report.inputs import Benchmark, read_benchmark_records
 from landmarkdb.report.jobgraph import Job, JobGraph
 from landmarkdb.report.schedule import (
@@ -14,7 +16,7 @@ from landmarkdb.report.schedule import (
     predicted_wall,
     remaining_time,
 )
-from landmarkdb.report.times import stage_time_metrics
+from landmarkdb.report.times import stage_time_metrics, times_section
 
 # a -> b -> d and a -> c -> d: a fork of a long (b) and a short (c) branch, plus an independent e.
 SECONDS = {"a": 2.0, "b": 5.0, "c": 1.0, "d": 3.0, "e": 4.0}
@@ -97,6 +99,18 @@ def test_missing_benchmarks_are_named_and_make_a_lower_bound():
     assert m["rules"]["features_gather"]["measured"] == 0 and m["rules"]["features_gather"]["wall_s_sum"] is None
     assert m["rules"]["render_dataset"]["cpu_s_sum"] is None
     assert m["critical_path"]["wall_s"] == 14.0
+
+
+def test_section_names_what_was_not_measured():
+    records = {"render.tsv": Benchmark(10.0, 12.0, 500.0), "features/chunk_0.tsv": Benchmark(4.0, 4.0, 300.0)}
+    metrics = {"stage_times": stage_time_metrics(_graph(), records, [1, 2, 32])}
+    benchmarks = {path: r.wall_s for path, r in records.items()}
+    section, figs = times_section(ReportData("x", metrics, pa.table({"image": ["a.png"]}), benchmarks=benchmarks))
+    assert "Not measured (no benchmark file): features/chunk_1.tsv, features/gather.tsv" in section.body
+    assert "lower bounds" in section.body and "Critical path: 14" in section.body
+    assert set(figs) == {"stage_times"}
+    bare, _ = times_section(ReportData("x", {}, pa.table({"image": ["a.png"]}), benchmarks=benchmarks))
+    assert "no stage_times entry" in bare.body and "Critical path" not in bare.body
 
 
 def test_benchmark_records_are_read_with_missing_values(tmp_path):

@@ -93,7 +93,7 @@ def _summary(entry: dict) -> str:
         elapsed += step["wall_s"]
         path.append([step["job"], step["rule"], step["wall_s"], elapsed])
     one = entry["predicted_wall_s"].get("1")
-    pred = [[int(n), s, (one / s if one and s else None)] for n, s in entry["predicted_wall_s"].items()]
+    pred = sorted([int(n), s, (one / s if one and s else None)] for n, s in entry["predicted_wall_s"].items())
     parts = [h.paragraph(
         f"{entry['benchmarked_jobs']} benchmarked jobs of {entry['jobs']} in the job DAG of this run "
         "(Snakemake's own DAG of every stage up to metrics.json; the metrics and report jobs come after "

@@ -4,7 +4,7 @@ and the report section that shows them.
 
 What is included: every job the metrics file depends on, i.e. every stage of the run. The
 ``metrics`` job itself and the report page (``report_html``) come after it and are not included
-(each takes seconds); neither are the few jobs without a benchmark file (local aggregation rules),
+(each takes seconds); neither are the few small jobs without a benchmark file (metric merges, odometry),
 which count as 0 s in the DAG. A benchmarked job whose file is missing is "not measured": it
 counts as 0 s too, so the critical path and the predictions are then lower bounds, and the entry
 says so.

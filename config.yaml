@@ -365,7 +365,9 @@ localize:
                               # localized better in every database, e.g. single images in the full one
                               # 83 % against 60 % at (0.5 m, 5 deg), and matched ~10x faster)
   seed: 0                     # seeds RANSAC (per query) and the random baseline
-  ilp_time_limit_s: 60        # HiGHS time limit of the summarization ILP baseline (s)
+  ilp_node_limit: 10000       # branch-and-bound node limit of the summarization ILP baseline (HiGHS,
+                              # solved to relative gap 0; a node limit, not a time limit, so that the
+                              # result does not depend on the machine's load; room: optimal at node 1)
   localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)
     ratio: 0.8                # Lowe's ratio test of a query descriptor's two nearest database descriptors
     solver: pnp               # planar (level camera at known height: x, y, yaw; 2-point minimal sample)

@@ -95,7 +95,7 @@ def main() -> None:
     ap.add_argument("--every", type=int, default=10)
     ap.add_argument("--solver", default="planar")
     ap.add_argument("--descriptors", nargs="+", default=["representative", "members"])
-    ap.add_argument("--ilp-time-limit", type=float, default=30.0)
+    ap.add_argument("--ilp-node-limit", type=int, default=10000)
     ap.add_argument("--refine-all", action="store_true", help="LocalizeParams.refine_with_all_matches")
     args = ap.parse_args()
     d = args.data
@@ -152,7 +152,7 @@ def main() -> None:
             n, k = rdb.n_points, int(np.median(rdb.regions.size))
             chosen = {"kcover": k_cover(vis_pose, vis_cls, n, k),
                       "random": random_subset(vis_cls, n, np.random.default_rng(0)),
-                      "ilp": summarization_ilp(vis_pose, vis_cls, n, k, args.ilp_time_limit)}
+                      "ilp": summarization_ilp(vis_pose, vis_cls, n, k, args.ilp_node_limit)}
             for name, classes in chosen.items():
                 for desc, fdb in fulls.items():
                     run(f"{name} {s} {desc}", subset(fdb, classes, name),

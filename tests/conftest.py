@@ -78,35 +78,9 @@ def tiny_run(tmp_path_factory) -> Path:
     return root
 
 
-# Columns that hold measured times: they differ from run to run by nature (the localize and
-# tracking stages' per-query and per-frame "seconds"); everything else must repeat byte for byte.
-TIMING_COLUMNS = ("seconds",)
-
-
-def fingerprint(path: Path) -> str:
-    """SHA-256 of a file's bytes; for a Parquet table with timing columns, of the table without
-    them and of its provenance without the content digest (which covers the timings)."""
+def sha256(path: Path) -> str:
+    """SHA-256 of a file's bytes. Every Parquet file must repeat byte for byte: no table holds a
+    measured time (the localize and tracking stages put theirs in <table>.seconds.json)."""
     import hashlib
-    import json
 
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from landmarkdb.artifacts import DIGEST_KEY
-
-    data = path.read_bytes()
-    if path.suffix != ".parquet":
-        return hashlib.sha256(data).hexdigest()
-    schema = pq.read_schema(path)
-    timed = [c for c in TIMING_COLUMNS if c in schema.names]
-    if not timed:
-        return hashlib.sha256(data).hexdigest()
-    table = pq.read_table(path).drop_columns(timed)
-    meta = json.loads((schema.metadata or {}).get(b"landmarkdb", b"{}"))
-    meta.pop(DIGEST_KEY, None)
-    sink = pa.BufferOutputStream()
-    with pa.ipc.new_stream(sink, table.schema.remove_metadata()) as writer:
-        writer.write_table(table.replace_schema_metadata(None))
-    digest = hashlib.sha256(sink.getvalue().to_pybytes())
-    digest.update(json.dumps(meta, sort_keys=True).encode())
-    return digest.hexdigest()
+    return hashlib.sha256(path.read_bytes()).hexdigest()

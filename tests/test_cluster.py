@@ -3,7 +3,7 @@
 profiles/local-cluster drives snakemake-executor-plugin-cluster-generic with a submit script
 that starts each job script in a session of its own and a status script that polls it: no job
 can rely on the submitting Snakemake's memory or process. Its outputs must be those of a local
-run, byte for byte (timing columns aside: conftest.fingerprint).
+run, byte for byte (every Parquet file).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import shutil
 
 import pytest
 
-from conftest import ROOT, copy_workflow, fingerprint, snakemake
+from conftest import ROOT, copy_workflow, sha256, snakemake
 
 pytestmark = pytest.mark.slow
 
@@ -32,5 +32,5 @@ def test_cluster_generic_run_is_byte_identical_to_local(tiny_run, tmp_path):
     local, remote = tiny_run / "data" / "room-tiny", root / "data" / "room-tiny"
     names = sorted(p.relative_to(local) for p in local.rglob("*.parquet"))
     assert names == sorted(p.relative_to(remote) for p in remote.rglob("*.parquet"))
-    differ = [str(n) for n in names if fingerprint(local / n) != fingerprint(remote / n)]
+    differ = [str(n) for n in names if sha256(local / n) != sha256(remote / n)]
     assert not differ, f"differ from the local run: {differ}"

@@ -19,7 +19,7 @@ def test_every_baseline_returns_exactly_n_distinct_classes(n):
     pose, cls = _visibility(np.random.default_rng(0))
     assert len(np.unique(cls)) == 60
     for chosen in (k_cover(pose, cls, n, 3), random_subset(cls, n, np.random.default_rng(1)),
-                   summarization_ilp(pose, cls, n, 3, time_limit_s=10)):
+                   summarization_ilp(pose, cls, n, 3, node_limit=1000)):
         assert len(chosen) == n == len(np.unique(chosen))
         assert np.isin(chosen, cls).all()
 
@@ -65,6 +65,17 @@ def test_summarization_ilp_is_optimal_on_a_tiny_case():
     classes = np.unique(cls)
     k, n = 2, 4
     best = max(_objective(pose, cls, np.array(c), k) for c in itertools.combinations(classes, n))
-    got = summarization_ilp(pose, cls, n, k, time_limit_s=10)
+    got = summarization_ilp(pose, cls, n, k, node_limit=1000)
     assert len(got) == n
     assert _objective(pose, cls, got, k) == best
+
+
+def test_summarization_ilp_stopped_by_its_node_limit_repeats_exactly(caplog):
+    """A node limit (not a wall-clock limit) stops HiGHS at the same incumbent every time: this
+    instance needs ~700 branch-and-bound nodes to prove its optimum; stopped after 20, three runs
+    keep the same N classes, and the stop is logged."""
+    rng = np.random.default_rng(2)
+    pose, cls = np.nonzero(rng.random((40, 120)) < 0.12)
+    runs = [summarization_ilp(pose, cls, 25, 4, node_limit=20) for _ in range(3)]
+    assert all(len(r) == 25 and np.array_equal(r, runs[0]) for r in runs)
+    assert "not proven optimal" in caplog.text

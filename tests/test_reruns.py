@@ -21,7 +21,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from conftest import fingerprint
+from conftest import sha256
 from landmarkdb.artifacts import DIGEST_KEY, checksum, read_provenance
 
 DATA = "data/room-tiny"
@@ -55,14 +55,13 @@ def snakemake(root: Path, *args: str, timeout: int = 900) -> subprocess.Complete
 
 
 def sha256s(root: Path, pattern: str = "**/*.parquet") -> dict[str, str]:
-    """Fingerprint (SHA-256 of the bytes, timing columns aside: conftest.fingerprint) of every
-    non-hidden file matching ``pattern`` under data/room-tiny."""
+    """SHA-256 of the bytes of every non-hidden file matching ``pattern`` under data/room-tiny."""
     base = root / DATA
     out = {}
     for f in sorted(base.glob(pattern)):
         rel = f.relative_to(base)
         if f.is_file() and not any(part.startswith(".") for part in rel.parts):
-            out[rel.as_posix()] = fingerprint(f)
+            out[rel.as_posix()] = sha256(f)
     return out
 
 

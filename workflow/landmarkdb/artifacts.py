@@ -111,6 +111,36 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text)
 
 
+# Measured times are no part of a Parquet artifact (they would differ on every run and break
+# "same config, same bytes"): a table whose rows were timed gets a sidecar
+# <table>.seconds.json with one number per row, as the other stages' JSON summaries hold theirs.
+def seconds_path(table_path: str | os.PathLike) -> str:
+    """The timing sidecar of a Parquet table: ``x.parquet`` -> ``x.seconds.json``."""
+    return str(Path(table_path).with_suffix(".seconds.json"))
+
+
+def write_seconds(table_path: str | os.PathLike, seconds, meaning: str) -> None:
+    """Write the timing sidecar of ``table_path``: ``seconds[i]`` belongs to the table's row i."""
+    values = [float(s) for s in seconds]
+    write_text(seconds_path(table_path),
+               json.dumps({"meaning": meaning, "seconds": values}, allow_nan=False) + "\n")
+
+
+def read_seconds(table_path: str | os.PathLike, rows: int) -> list[float]:
+    """The per-row seconds of ``table_path`` from its sidecar (``rows`` of them)."""
+    path = seconds_path(table_path)
+    try:
+        values = json.loads(Path(path).read_text())["seconds"]
+    except FileNotFoundError:
+        raise InputError(path, "missing (rerun the stage that wrote the table)") from None
+    except (ValueError, KeyError, TypeError):
+        raise InputError(path, 'not a timing sidecar (JSON with a "seconds" list)') from None
+    if not isinstance(values, list) or len(values) != rows \
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        raise InputError(path, f'"seconds" must be a list of {rows} numbers, one per row of the table')
+    return [float(v) for v in values]
+
+
 def provenance(stage: str, params: Mapping[str, Any], inputs: Mapping[str, str | os.PathLike]) -> dict:
     """The provenance record stored with an artifact."""
     return {

@@ -4,7 +4,7 @@
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
 
 LOC = config["localize"]
-LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_time_limit_s", "localizer")}  # what shapes an estimate
+LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_node_limit", "localizer")}  # what shapes an estimate
 LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
     s for s in REGION_SETTINGS if s in LOC["settings"]]
 
@@ -22,6 +22,11 @@ def localization_outputs(dataset):
     methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
                                      for m in ("regions", "online", "kcover", "random", "ilp")]
     return [f"{root}/{m}.parquet" for m in methods]
+
+
+def localization_seconds(dataset):
+    """The timing sidecars of those tables (per-query seconds: no part of the Parquet bytes)."""
+    return [t.replace(".parquet", ".seconds.json") for t in localization_outputs(dataset)]
 
 
 def localize_metric_fragments(dataset):
@@ -153,6 +158,8 @@ rule localize_full:
     output:
         full="data/{dataset}/localization/full.parquet",
         nearest="data/{dataset}/localization/nearest.parquet",
+        full_seconds="data/{dataset}/localization/full.seconds.json",
+        nearest_seconds="data/{dataset}/localization/nearest.seconds.json",
     params:
         localize=LOCALIZER,
         snap=pose_snap,
@@ -178,6 +185,8 @@ rule localize_setting:
         kcover="data/{dataset}/localization/kcover_{setting}.parquet",
         random="data/{dataset}/localization/random_{setting}.parquet",
         ilp="data/{dataset}/localization/ilp_{setting}.parquet",
+        **{f"{m}_seconds": f"data/{{dataset}}/localization/{m}_{{setting}}.seconds.json"
+           for m in ("regions", "online", "kcover", "random", "ilp")},
     wildcard_constraints:
         setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+",
     params:
@@ -196,6 +205,7 @@ rule localize_metrics:
     input:
         unpack(query_inputs),
         tables=lambda w: localization_outputs(w.dataset),
+        seconds=lambda w: localization_seconds(w.dataset),
         poses="data/{dataset}/poses.csv",
     output:
         metrics="data/{dataset}/metrics/localization.json",

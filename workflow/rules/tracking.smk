@@ -27,6 +27,11 @@ def tracking_outputs(dataset):
     return out
 
 
+def tracking_seconds(dataset):
+    """The timing sidecars of those tables (per-frame seconds: no part of the Parquet bytes)."""
+    return [t.replace(".parquet", ".seconds.json") for t in tracking_outputs(dataset)]
+
+
 def tracking_metric_fragments(dataset):
     return [f"data/{dataset}/metrics/tracking.json"] if trajectories(dataset) else []
 
@@ -100,6 +105,8 @@ rule tracking_database:
     output:
         **{f"{m}_{c}": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.parquet"
            for m in TRACKERS for c in TRACK_CAMERAS},
+        **{f"{m}_{c}_seconds": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.seconds.json"
+           for m in TRACKERS for c in TRACK_CAMERAS},
     params:
         tracking=TRK,
         localize=LOC,
@@ -119,6 +126,7 @@ rule tracking_odometry:
         unpack(trajectory_files),
     output:
         "data/{dataset}/tracking/odometry_{trajectory}.parquet",
+        "data/{dataset}/tracking/odometry_{trajectory}.seconds.json",
     params:
         tracking=TRK,
         folder=lambda w: f"data/{w.dataset}/trajectories/{w.trajectory}",
@@ -131,6 +139,7 @@ rule tracking_odometry:
 rule tracking_metrics:
     input:
         tables=lambda w: tracking_outputs(w.dataset),
+        seconds=lambda w: tracking_seconds(w.dataset),
     output:
         metrics="data/{dataset}/metrics/tracking.json",
     params:

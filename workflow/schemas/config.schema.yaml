@@ -345,7 +345,7 @@ properties:
   localize:
     type: object
     additionalProperties: false
-    required: [queries, points, settings, descriptors, seed, ilp_time_limit_s, localizer]
+    required: [queries, points, settings, descriptors, seed, ilp_node_limit, localizer]
     properties:
       settings:
         oneOf:
@@ -353,7 +353,7 @@ properties:
           - {type: array, items: {type: string, pattern: "^[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+$"}}
       descriptors: {enum: [members, representative]}
       seed: {type: integer, minimum: 0}
-      ilp_time_limit_s: {$ref: "#/$defs/positive"}
+      ilp_node_limit: {type: integer, minimum: 1}
       localizer:
         type: object
         additionalProperties: false

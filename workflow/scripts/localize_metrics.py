@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from landmarkdb import stage
-from landmarkdb.artifacts import read_parquet, read_provenance, write_text
+from landmarkdb.artifacts import read_parquet, read_provenance, read_seconds, write_text
 from landmarkdb.localize.metrics import aim, online_savings, pose_errors, summary
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.logs import log
@@ -20,6 +20,7 @@ def main(snakemake):
         name = Path(path).stem
         table = read_parquet(path)
         col = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names}
+        col["seconds"] = np.asarray(read_seconds(path, table.num_rows))
         columns[name] = col
         entry = {"database": read_provenance(path)["database"]}
         protocol = np.asarray(col["protocol"]).astype(str)

@@ -12,15 +12,15 @@ import re
 import numpy as np
 
 from landmarkdb import stage
-from landmarkdb.artifacts import provenance, read_parquet, write_parquet
+from landmarkdb.artifacts import provenance, read_parquet, write_parquet, write_seconds
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.landmarks import LANDMARKS_SCHEMA
 from landmarkdb.localize import (LocalizeParams, full_database, image_poses, k_cover, localize_full,
                                  localize_regions, nearest_pose, random_subset, region_database,
                                  subset, summarization_ilp, visibility_rows)
 from landmarkdb.localize.queries import path_order, read_queries
-from landmarkdb.localize.tables import (camera_height, estimates_table, nearest_grid_pose,
-                                        read_query_features)
+from landmarkdb.localize.tables import (SECONDS_MEANING, camera_height, estimates_table,
+                                        nearest_grid_pose, read_query_features)
 from landmarkdb.logs import log, progress
 
 
@@ -64,6 +64,7 @@ def main(snakemake):
         log.info("%s: %d landmarks, %d descriptors, %d queries, %.1f %% with a pose", name,
                  db.n_points, db.n_descriptors, len(estimates), 100 * ok)
         write_parquet(table, path, stage="localize", params={}, record=record)
+        write_seconds(path, [e.seconds for e in estimates], SECONDS_MEANING)
 
     def rng(q, salt):
         return np.random.default_rng([seed, salt, q])
@@ -107,7 +108,7 @@ def main(snakemake):
     choices = {
         "kcover": lambda: k_cover(pose, cls, n, k),
         "random": lambda: random_subset(cls, n, np.random.default_rng([seed, 4])),
-        "ilp": lambda: summarization_ilp(pose, cls, n, k, float(cfg["ilp_time_limit_s"])),
+        "ilp": lambda: summarization_ilp(pose, cls, n, k, int(cfg["ilp_node_limit"])),
     }
     for method, choose in choices.items():
         chosen = choose() if n > 0 else np.zeros(0, np.int64)

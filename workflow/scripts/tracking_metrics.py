@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from landmarkdb import stage
-from landmarkdb.artifacts import read_parquet, read_provenance, write_text
+from landmarkdb.artifacts import read_parquet, read_provenance, read_seconds, write_text
 from landmarkdb.tracking import FrameScores, ProtocolParams, summarize
 
 
@@ -21,7 +21,7 @@ def main(snakemake):
         after = np.asarray(t.column("after_kidnap"))
         runs[method][trajectory] = FrameScores(
             np.asarray(t.column("position_error_m")), np.asarray(t.column("heading_error_deg")),
-            np.asarray(t.column("seconds")), np.asarray(t.column("matches")),
+            np.asarray(read_seconds(path, t.num_rows)), np.asarray(t.column("matches")),
             int(np.argmax(after)) if after.any() else None)
         databases[method] = read_provenance(path).get("database")
     out = {}

@@ -9,7 +9,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from landmarkdb import stage
-from landmarkdb.artifacts import provenance, read_parquet, write_parquet
+from landmarkdb.artifacts import provenance, read_parquet, write_parquet, write_seconds
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.localize import (LandmarkDatabase, LocalizeParams, Regions, full_database,
                                  region_database)
@@ -22,7 +22,7 @@ from landmarkdb.tracking.recording import read_recording
 from landmarkdb.tracking.run import (FrameMatches, run_dead_reckoning, run_ekf, run_mcl,
                                      run_single_frame)
 from landmarkdb.tracking.settings import TrackingSettings, dataset_floor, preset_floor
-from landmarkdb.tracking.tables import track_table
+from landmarkdb.tracking.tables import SECONDS_MEANING, track_table
 
 
 def main(snakemake):
@@ -44,6 +44,7 @@ def track(snakemake):
         record.update(extra or {})
         write_parquet(track_table(seq, track, settings.protocol), path, stage="tracking", params={},
                       record=record)
+        write_seconds(path, track.seconds, SECONDS_MEANING)
 
     if snakemake.rule == "tracking_odometry":
         write(out[0], "odometry", run_dead_reckoning(seq))

@@ -12,8 +12,11 @@ classes is a ValueError), deterministically for a given seed.
 * :func:`summarization_ilp` (maplab's landmark summarization): maximize the total observation
   count of the kept points subject to at most N kept and every pose keeping at least
   min(K, its count), each missing observation a slack variable with a penalty larger than the
-  whole objective; HiGHS through ``scipy.optimize.milp`` with a time limit (then its best
-  solution; a result below N is filled like K-cover).
+  whole objective; HiGHS through ``scipy.optimize.milp`` solved to proven optimality (relative
+  gap 0) within a branch-and-bound node limit, never a time limit: HiGHS's search is
+  deterministic, so a node limit stops at the same incumbent on any machine and load, where a
+  wall-clock limit stops wherever the clock runs out (room's four settings: optimal at the root
+  node, about 3 s each). A result below N is filled like K-cover.
 """
 
 from __future__ import annotations
@@ -21,6 +24,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import Bounds, LinearConstraint, milp
+
+from ..logs import log
 
 
 def _incidence(pose: np.ndarray, cls: np.ndarray) -> tuple[np.ndarray, sp.csr_array]:
@@ -78,8 +83,9 @@ def random_subset(cls: np.ndarray, n: int, rng: np.random.Generator) -> np.ndarr
 
 
 def summarization_ilp(pose: np.ndarray, cls: np.ndarray, n: int, k: int,
-                      time_limit_s: float = 60.0) -> np.ndarray:
-    """N classes by maplab-style landmark summarization (module doc)."""
+                      node_limit: int = 10000) -> np.ndarray:
+    """N classes by maplab-style landmark summarization (module doc); at most ``node_limit``
+    branch-and-bound nodes (then HiGHS's incumbent, logged as not proven optimal)."""
     classes, a = _incidence(pose, cls)
     _check_budget(n, len(classes))
     n_cls, n_pose = len(classes), a.shape[0]
@@ -92,9 +98,12 @@ def summarization_ilp(pose: np.ndarray, cls: np.ndarray, n: int, k: int,
     cover = LinearConstraint(sp.hstack([a, sp.eye_array(n_pose)]).tocsr(), need, np.inf)
     res = milp(c, constraints=[budget, cover], integrality=np.r_[np.ones(n_cls), np.zeros(n_pose)],
                bounds=Bounds(np.zeros(n_cls + n_pose), np.r_[np.ones(n_cls), need.astype(float)]),
-               options={"time_limit": float(time_limit_s)})
+               options={"node_limit": int(node_limit), "mip_rel_gap": 0.0})
     if res.x is None:
         raise RuntimeError(f"summarization ILP found no solution: {res.message}")
+    if res.status != 0:
+        log.warning("summarization ILP stopped at %d nodes, not proven optimal: %s", node_limit,
+                    res.message)
     kept = np.flatnonzero(res.x[:n_cls] > 0.5)
     kept = kept[np.lexsort((kept, -counts[kept]))].tolist()
     return np.sort(classes[_fill(kept, counts, n)])

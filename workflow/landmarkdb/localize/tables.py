@@ -38,8 +38,8 @@ ESTIMATES_SCHEMA = pa.schema([
     ("inliers", pa.int32()),               # inliers of the accepted pose
     ("candidates", pa.int32()),            # region candidates tried
     ("descriptors_searched", pa.int64()),  # database descriptors matched against
-    ("seconds", pa.float64()),             # wall time of the query (matching and pose)
-])
+])  # each query's wall time (matching and pose) is in the sidecar <table>.seconds.json
+SECONDS_MEANING = "wall seconds of each query (matching and pose), in the table's row order"
 
 
 def read_query_features(features_path: str, images: list[str], offsets_deg, query_of_image,
@@ -69,7 +69,6 @@ def estimates_table(pose, protocol, estimates, region_has_nearest) -> pa.Table:
         "matches": [int(r.n_matches) for r in e], "inliers": [int(r.n_inliers) for r in e],
         "candidates": [int(r.candidates) for r in e],
         "descriptors_searched": [int(r.descriptors_searched) for r in e],
-        "seconds": [float(r.seconds) for r in e],
     }
     return pa.table(cols, schema=ESTIMATES_SCHEMA)
 

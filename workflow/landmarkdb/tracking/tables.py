@@ -19,8 +19,8 @@ TRACK_SCHEMA = pa.schema([
     ("within", pa.bool_()),             # within (max_error_m, max_error_deg)
     ("matches", pa.int32()),            # 2D-3D matches of the frame (single-frame: of its search)
     ("used", pa.int32()),               # measurements used (EKF), inliers (single-frame), matches (MCL)
-    ("seconds", pa.float64()),          # tracker time plus matching, without SIFT
-])
+])  # each frame's time is in the sidecar <table>.seconds.json
+SECONDS_MEANING = "CPU seconds of each frame (tracker plus matching, without SIFT), in the table's row order"
 
 
 def track_table(seq: Sequence, track: Track, params: ProtocolParams) -> pa.Table:
@@ -35,6 +35,5 @@ def track_table(seq: Sequence, track: Track, params: ProtocolParams) -> pa.Table
         "x": track.estimate[:, 0], "y": track.estimate[:, 1], "yaw_deg": np.degrees(track.estimate[:, 2]),
         "position_error_m": pos, "heading_error_deg": yaw, "within": within,
         "matches": track.matches.astype(np.int32), "used": track.used.astype(np.int32),
-        "seconds": track.seconds,
     }
     return pa.table(cols, schema=TRACK_SCHEMA)

@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from landmarkdb.camera import Camera
 from landmarkdb.capture import camera_pose, plan, world_from_cam
-from landmarkdb.render import TexturePyramids, project, raycast, render_image, visible
+from landmarkdb.render import TexturePyramids, _render, in_view, project, raycast, render_image, visible
 from landmarkdb.room import build_room
 from landmarkdb.scene import Scene, Surface
 from landmarkdb.textures import all_textures
@@ -150,3 +150,25 @@ def test_repeated_designs_are_labelled(tiny_preset):
     p[0, s.v_axis] = np.mean(e.v_range)
     label, repeated = scene.texture_labels(np.array([e.surface]), p)
     assert scene.elements[label[0]].design == e.design and repeated[0]
+
+
+def test_view_culling_keeps_every_pixel(tiny_preset):
+    """render_image intersects only the surfaces in_view: every camera of the plan gives the very
+    pixels of a render that tests every surface, and some cameras do skip surfaces (those behind
+    them or beside the frustum)."""
+    scene = build_room(tiny_preset)
+    pyr = TexturePyramids(all_textures(scene))
+    _, cameras = plan(tiny_preset)
+    camera = Camera.from_hfov(160, 120, 60.0)
+    rects = scene.rect_array()
+    lights = np.array([[*li.position, li.intensity] for li in scene.lights], np.float64).reshape(-1, 4)
+    seen = []
+    for i in range(cameras.num_rows):
+        R, t = camera_pose(cameras, i)
+        R_wc = np.ascontiguousarray(R.T)
+        every = _render(R_wc, -R_wc @ t, camera.fx, camera.fy, camera.cx, camera.cy, camera.width,
+                        camera.height, 2, rects, float(scene.texels_per_m), pyr.buffer, pyr.meta,
+                        pyr.n_levels, lights, float(scene.ambient))
+        assert np.array_equal(render_image(scene, pyr, camera, R, t, 2), every), i
+        seen.append(len(in_view(rects, camera, R, t)))
+    assert max(seen) < len(rects) and min(seen) >= 1

@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from conftest import copy_workflow, snakemake
-from landmarkdb.artifacts import read_provenance
+from landmarkdb.artifacts import read_provenance, read_seconds
 from landmarkdb.localize.points import POINTS_SCHEMA
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.localize.tables import ESTIMATES_SCHEMA
@@ -79,6 +79,8 @@ def test_every_method_localizes_every_query(run):
         assert np.isnan(x[~ok]).all() and np.isfinite(x[ok]).all()  # a failure has no pose
         db = read_provenance(path)["database"]
         assert db["landmarks"] >= 0 and db["bytes"] >= 0
+        seconds = read_seconds(path, n)  # the timings live beside the table, not in it
+        assert all(s > 0 for s in seconds)
     sizes = {m: read_provenance(run / "localization" / f"{m}.parquet")["database"]["landmarks"] for m in METHODS}
     assert sizes[f"kcover_{SETTING}"] == sizes[f"random_{SETTING}"] == sizes[f"ilp_{SETTING}"] == sizes[f"regions_{SETTING}"]
     nearest = pq.read_table(run / "localization" / "nearest.parquet")

@@ -8,6 +8,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
+from landmarkdb.artifacts import read_seconds
 from landmarkdb.tracking.recording import read_recording
 from landmarkdb.tracking.tables import TRACK_SCHEMA
 
@@ -29,8 +30,10 @@ def test_tracking_stage_on_room_tiny(tiny_run, config):
             for cam in ("rig", "forward"):
                 tables[f"{m}-{cam}-{db}"] = pq.read_table(data / "tracking" / f"{m}-{cam}-{db}_{name}.parquet")
     tables["odometry"] = pq.read_table(data / "tracking" / f"odometry_{name}.parquet")
-    for t in tables.values():
+    for key, t in tables.items():
         assert t.schema.remove_metadata() == TRACK_SCHEMA
+        path = data / "tracking" / f"{key}_{name}.parquet"
+        assert all(s >= 0 for s in read_seconds(path, t.num_rows))  # timings beside the table
         err = t.column("position_error_m").to_numpy()
         within = t.column("within").to_numpy()
         assert not within[np.isnan(err)].any()

@@ -233,14 +233,42 @@ def _world_from_cam(R_cw: np.ndarray, t_cw: np.ndarray) -> tuple[np.ndarray, np.
     return R_wc, -R_wc @ np.asarray(t_cw, np.float64)
 
 
+def in_view(rects: np.ndarray, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray,
+            margin_px: float = 2.0) -> np.ndarray:
+    """Indices (ascending) of the surfaces that may be seen: those not wholly outside one plane
+    of the view frustum (image plus ``margin_px``; a rectangle lies in the convex hull of its
+    corners). No ray of the image can hit another surface, so :func:`render_image` tests only
+    these, in the same order: the same nearest hit and tie-breaking, the same pixels."""
+    axis, offset = rects[:, 0].astype(int), rects[:, 1]
+    u_axis, v_axis = rects[:, 2].astype(int), rects[:, 3].astype(int)
+    corners = np.zeros((len(rects), 4, 3))
+    rows = np.arange(len(rects))
+    for k, (u, v) in enumerate(((4, 6), (5, 6), (5, 7), (4, 7))):
+        corners[rows, k, axis] = offset
+        corners[rows, k, u_axis] = rects[:, u]
+        corners[rows, k, v_axis] = rects[:, v]
+    pc = corners @ np.asarray(R_cw, np.float64).T + np.asarray(t_cw, np.float64)
+    x, y, z = pc[..., 0], pc[..., 1], pc[..., 2]
+    lo_u = (-0.5 - margin_px - camera.cx) / camera.fx
+    hi_u = (camera.width - 0.5 + margin_px - camera.cx) / camera.fx
+    lo_v = (-0.5 - margin_px - camera.cy) / camera.fy
+    hi_v = (camera.height - 0.5 + margin_px - camera.cy) / camera.fy
+    outside = [z <= 0, x < lo_u * z, x > hi_u * z, y < lo_v * z, y > hi_v * z]
+    return np.flatnonzero(~np.any([o.all(axis=1) for o in outside], axis=0))
+
+
 def render_image(scene: Scene, pyramids: TexturePyramids, camera: Camera, R_cw: np.ndarray,
                  t_cw: np.ndarray, supersampling: int = 2) -> np.ndarray:
-    """Linear-light render (float32 BGR, 0..255 before exposure) of the scene from pose (R, t)."""
+    """Linear-light render (float32 BGR, 0..255 before exposure) of the scene from pose (R, t);
+    only the surfaces :func:`in_view` are intersected."""
     R_wc, C = _world_from_cam(R_cw, t_cw)
     lights = np.array([[*li.position, li.intensity] for li in scene.lights], np.float64).reshape(-1, 4)
+    rects = scene.rect_array()
+    seen = in_view(rects, camera, R_cw, t_cw)
     return _render(R_wc, C, camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height,
-                   int(supersampling), scene.rect_array(), float(scene.texels_per_m),
-                   pyramids.buffer, pyramids.meta, pyramids.n_levels, lights, float(scene.ambient))
+                   int(supersampling), np.ascontiguousarray(rects[seen]), float(scene.texels_per_m),
+                   pyramids.buffer, np.ascontiguousarray(pyramids.meta[seen]),
+                   np.ascontiguousarray(pyramids.n_levels[seen]), lights, float(scene.ambient))
 
 
 def raycast(scene: Scene, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray,

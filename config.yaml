@@ -346,6 +346,10 @@ localize:
     counts:                   # per preset: rig queries (one image per database heading, from a
                               # uniformly random base yaw) and single-image queries (random yaw)
       room: {poses: 300, single: 300}
+                              # sample size (issue 17): at 300 a recall's 95 % Wilson interval is at
+                              # most 0.11 wide (p = 0.5; 0.07 at p = 0.9); 150 each would take ~210 CPU s
+                              # off the default run (render, SIFT and 7 localizers per query) but widen
+                              # it to 0.16, as wide as the gaps between the region databases: kept at 300
       room-tiny: {poses: 6, single: 6}
   points:                     # 3-D landmarks (points.parquet): retained classes triangulated from the
                               # fitted poses (poses.parquet, method ours)
@@ -392,6 +396,9 @@ tracking:
   seed: 5                     # seeds paths, odometry noise, rendering jitter and every filter
   trajectories:               # per preset: free-floor margin around the sampling area (m) and paths (name: frames)
     room: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}
+                              # sample size (issue 17): the recoveries are one per trajectory (3 here),
+                              # so fewer trajectories or frames (each ~230 CPU s of render, SIFT and
+                              # trackers) would leave convergence and recovery barely measured: kept
     room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}
   databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)
   floor:                      # free floor of paths, unknown starts and kidnappings: the sampling area

@@ -5,7 +5,7 @@ import pytest
 from localize_scenes import CAMERA, HEIGHT, project, wall_points, yaw_error
 
 from landmarkdb.localize import absolute_pose, planar_pose
-from landmarkdb.localize.planar import minimal_pose
+from landmarkdb.localize.planar import minimal_pose, reprojection
 
 OFFSETS = np.array([0.0, 90.0, 180.0, 270.0])
 
@@ -78,3 +78,22 @@ def test_pnp_recovers_centre_and_base_yaw(offsets):
     assert np.linalg.norm(res.centre - (5.0, 1.5, HEIGHT)) < 0.03
     assert yaw_error(res.yaw_deg, 300.0) < 0.3
     assert np.count_nonzero(res.inliers & wrong) <= 2
+
+
+def test_reprojection_jacobian_matches_finite_differences():
+    """The analytic d residual / d (x, y, yaw) that the planar refinement uses, against central
+    differences, for a rig (four headings) with points in front of and behind the cameras."""
+    rng = np.random.default_rng(4)
+    xyz = np.c_[rng.uniform(-3, 3, (40, 2)), rng.uniform(0, 2.5, 40)]
+    offsets = np.radians(rng.choice([0.0, 90.0, 180.0, 270.0], 40))
+    uv = rng.uniform(0, 640, (40, 2))
+    pose = np.array([0.2, -0.1, 0.3])
+    res, jac = reprojection(pose, uv, xyz, offsets, CAMERA, HEIGHT, jacobian=True)
+    step = 1e-6
+    numeric = np.stack([(reprojection(pose + step * e, uv, xyz, offsets, CAMERA, HEIGHT)
+                         - reprojection(pose - step * e, uv, xyz, offsets, CAMERA, HEIGHT)) / (2 * step)
+                        for e in np.eye(3)], axis=-1)
+    ahead = res[:, 0] != 1e4
+    assert 5 < ahead.sum() < 40  # both cases occur
+    np.testing.assert_allclose(jac[ahead], numeric[ahead], rtol=1e-5, atol=1e-3)
+    assert not jac[~ahead].any()

@@ -92,31 +92,65 @@ def minimal_pose(uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray, camera
 
 
 def reprojection(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray,
-                 camera: Camera, height: float) -> np.ndarray:
-    """(n, 2) pixel residuals predicted − observed at pose (x, y, θ); _BEHIND_PX behind a camera."""
+                 camera: Camera, height: float, jacobian: bool = False):
+    """(n, 2) pixel residuals predicted − observed at pose (x, y, θ); _BEHIND_PX behind a camera.
+    With ``jacobian``: also d residual / d (x, y, θ), (n, 2, 3) (zero behind a camera)."""
     centre = np.array([pose[0], pose[1], height])
     out = np.empty((len(uv), 2))
+    jac = np.zeros((len(uv), 2, 3)) if jacobian else None
     offsets = np.unique(offset_rad)
     # one vectorized rotation for every heading: world_from_cam(yaw) = R_z(yaw) @ world_from_cam(0)
     R = Rotation.from_euler("z", (pose[2] + offsets)[:, None]).as_matrix() @ _LEVEL
     for o, R_wc in zip(offsets, R):
         at = offset_rad == o
-        p = (xyz[at] - centre) @ R_wc  # rows: R_cam_from_world p
+        d = xyz[at] - centre
+        p = d @ R_wc  # rows: R_cam_from_world p
         ahead = p[:, 2] > 1e-6
         res = np.full((int(at.sum()), 2), _BEHIND_PX)
         res[ahead] = camera.project(p[ahead]) - uv[at][ahead]
         out[at] = res
-    return out
+        if jacobian:
+            jac[np.flatnonzero(at)[ahead]] = _projection_jacobian(camera, p[ahead], d[ahead], R_wc)
+    return (out, jac) if jacobian else out
+
+
+def _projection_jacobian(camera: Camera, p: np.ndarray, d: np.ndarray, R_wc: np.ndarray) -> np.ndarray:
+    """d pixel / d (x, y, θ), (m, 2, 3), of camera points p = d R_wc (d = X − centre, rows).
+
+    dp/dx, dp/dy = −(row 0, row 1 of R_wc); R_wc = R_z(θ + o) L gives dR_wc/dθ = K R_wc with
+    K the generator of z rotations, so dp/dθ = (d K) R_wc = (d_y, −d_x, 0) R_wc."""
+    dp = np.empty((len(p), 3, 3))  # [point, coordinate of p, parameter]
+    dp[:, :, 0] = -R_wc[0]
+    dp[:, :, 1] = -R_wc[1]
+    dp[:, :, 2] = np.c_[d[:, 1], -d[:, 0], np.zeros(len(d))] @ R_wc
+    z = p[:, 2:3]
+    du = camera.fx / z * (dp[:, 0] - p[:, 0:1] / z * dp[:, 2])
+    dv = camera.fy / z * (dp[:, 1] - p[:, 1:2] / z * dp[:, 2])
+    return np.stack([du, dv], axis=1)
 
 
 def refine(pose: np.ndarray, uv: np.ndarray, xyz: np.ndarray, offset_rad: np.ndarray,
            camera: Camera, height: float, scale_px: float | None) -> np.ndarray:
-    """Pose minimising the reprojection error (soft-L1 with ``scale_px``; None: plain squares)."""
+    """Pose minimising the reprojection error (soft-L1 with ``scale_px``; None: plain squares),
+    with the analytic Jacobian (:func:`reprojection`): finite differences cost three more
+    projections per step and were a third of the localize stage's time."""
+    cache: dict = {}
+
+    def evaluate(p):
+        key = p.tobytes()
+        if key not in cache:
+            cache.clear()
+            cache[key] = reprojection(p, uv, xyz, offset_rad, camera, height, jacobian=True)
+        return cache[key]
+
     def fun(p):
-        return reprojection(p, uv, xyz, offset_rad, camera, height).ravel()
+        return evaluate(p)[0].ravel()
+
+    def jac(p):
+        return evaluate(p)[1].reshape(-1, 3)
 
     kw = {"loss": "soft_l1", "f_scale": scale_px} if scale_px else {}
-    sol = least_squares(fun, np.asarray(pose, np.float64), x_scale=np.array([0.1, 0.1, 0.01]), **kw)
+    sol = least_squares(fun, np.asarray(pose, np.float64), jac=jac, x_scale=np.array([0.1, 0.1, 0.01]), **kw)
     return sol.x
 
 

@@ -72,3 +72,22 @@ def test_online_savings_are_ratios_of_totals():
     assert s["descriptors_searched_ratio"] == pytest.approx(0.6)
     assert s["matches_ratio"] == pytest.approx(0.7) and s["time_ratio"] == pytest.approx(0.75)
     assert s["success_kidnapped"] == 0.5 and s["success_online"] == 1.0
+
+
+def test_timing_sidecar_round_trip_and_refusals(tmp_path):
+    """<table>.seconds.json holds one number per table row; a missing file, a wrong count or a
+    non-number is an InputError naming the sidecar."""
+    from landmarkdb.artifacts import read_seconds, seconds_path, write_seconds
+    from landmarkdb.errors import InputError
+
+    table = tmp_path / "full.parquet"
+    write_seconds(table, np.array([0.5, 0.25]), "wall seconds per query")
+    assert seconds_path(table) == str(tmp_path / "full.seconds.json")
+    assert read_seconds(table, 2) == [0.5, 0.25]
+    with pytest.raises(InputError, match="full.seconds.json.*list of 3 numbers"):
+        read_seconds(table, 3)
+    (tmp_path / "full.seconds.json").write_text('{"seconds": [1, "x"]}')
+    with pytest.raises(InputError, match="list of 2 numbers"):
+        read_seconds(table, 2)
+    with pytest.raises(InputError, match="other.seconds.json: missing"):
+        read_seconds(tmp_path / "other.parquet", 1)

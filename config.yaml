@@ -392,6 +392,10 @@ localize:
     counts:                   # per preset: rig queries (one image per database heading, from a
                               # uniformly random base yaw) and single-image queries (random yaw)
       room: {poses: 300, single: 300}
+                              # sample size (issue 17): at 300 a recall's 95 % Wilson interval is at
+                              # most 0.11 wide (p = 0.5; 0.07 at p = 0.9); 150 each would take ~210 CPU s
+                              # off the default run (render, SIFT and 7 localizers per query) but widen
+                              # it to 0.16, as wide as the gaps between the region databases: kept at 300
       room-tiny: {poses: 6, single: 6}
       room-large: {poses: 300, single: 300}  # as room's: the database grows, not the query set
   points:                     # 3-D landmarks (points.parquet): retained classes triangulated from the
@@ -412,7 +416,9 @@ localize:
                               # localized better in every database, e.g. single images in the full one
                               # 83 % against 60 % at (0.5 m, 5 deg), and matched ~10x faster)
   seed: 0                     # seeds RANSAC (per query) and the random baseline
-  ilp_time_limit_s: 60        # HiGHS time limit of the summarization ILP baseline (s)
+  ilp_node_limit: 10000       # branch-and-bound node limit of the summarization ILP baseline (HiGHS,
+                              # solved to relative gap 0; a node limit, not a time limit, so that the
+                              # result does not depend on the machine's load; room: optimal at node 1)
   localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)
     ratio: 0.8                # Lowe's ratio test of a query descriptor's two nearest database descriptors
     solver: pnp               # planar (level camera at known height: x, y, yaw; 2-point minimal sample)
@@ -437,6 +443,9 @@ tracking:
   seed: 5                     # seeds paths, odometry noise, rendering jitter and every filter
   trajectories:               # per preset: free-floor margin around the sampling area (m) and paths (name: frames)
     room: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}
+                              # sample size (issue 17): the recoveries are one per trajectory (3 here),
+                              # so fewer trajectories or frames (each ~230 CPU s of render, SIFT and
+                              # trackers) would leave convergence and recovery barely measured: kept
     room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}
     room-large: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}  # as room's
   databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)

@@ -22,17 +22,24 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from conftest import fingerprint
+from conftest import sha256
 from landmarkdb.artifacts import DIGEST_KEY, SIDECAR_SUFFIX, checksum, read_provenance, verify_file
 
 DATA = "data/room-tiny"
 # The non-Parquet artifacts that hold measured times (stage summaries, metrics with seconds, the
 # report's times section and figure), so that two runs give other bytes (README, Same config, same bytes)
-TIMED = {*(f"{DATA}/poses/{name}.json" for name in ("pairs", "ours", "ours_refined", "colmap_database",
-                                                    "colmap_incremental", "colmap_global")),
-         *(f"{DATA}/metrics/{name}.json" for name in ("poses", "localization", "tracking")),
+TIMED = {*(f"{DATA}/metrics/{name}.json" for name in ("poses", "localization", "tracking")),
          "reports/room-tiny/metrics.json", "reports/room-tiny/index.html",
          "reports/room-tiny/figures/stage_times.png"}
+
+
+def timed(artifact: str) -> bool:
+    """Whether an artifact holds measured times: the poses stage's JSON summaries (per COLMAP
+    component too), the localization/tracking timing sidecars, and TIMED."""
+    return (artifact in TIMED or artifact.endswith(".seconds.json")
+            or (artifact.startswith(f"{DATA}/poses/") and artifact.endswith(".json")))
+
+
 TINY = ("--config", "dataset=room-tiny")
 
 
@@ -63,14 +70,13 @@ def snakemake(root: Path, *args: str, timeout: int = 900) -> subprocess.Complete
 
 
 def sha256s(root: Path, pattern: str = "**/*.parquet") -> dict[str, str]:
-    """Fingerprint (SHA-256 of the bytes, timing columns aside: conftest.fingerprint) of every
-    non-hidden file matching ``pattern`` under data/room-tiny."""
+    """SHA-256 of the bytes of every non-hidden file matching ``pattern`` under data/room-tiny."""
     base = root / DATA
     out = {}
     for f in sorted(base.glob(pattern)):
         rel = f.relative_to(base)
         if f.is_file() and not any(part.startswith(".") for part in rel.parts):
-            out[rel.as_posix()] = fingerprint(f)
+            out[rel.as_posix()] = sha256(f)
     return out
 
 
@@ -228,7 +234,7 @@ def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):
                  "reports/room-tiny/metrics.json", "data/room-tiny/colmap/0/incremental"):
         assert name in ours
     differ = {f for f in ours if ours[f][DIGEST_KEY] != theirs[f][DIGEST_KEY]}
-    assert differ <= TIMED, f"not byte-identical: {sorted(differ - TIMED)}"
+    assert all(timed(f) for f in differ), f"not byte-identical: {sorted(f for f in differ if not timed(f))}"
 
 
 def test_resumed_run_passes_the_audit(interrupted_run):

@@ -109,7 +109,7 @@ classes:
                               # ~0.49 x norm: beyond it most mutual nearest neighbours are wrong
                               # (benchmarks/classes_tau.py on room)
   blocks: 4                   # blocks of pose pairs matched as separate jobs (parallelism; >= 1)
-  geometry:                   # our addition to Alg. 6.3 (landmarkdb/classes_geometry.py): a retained class
+  geometry:                   # our addition to Alg. 6.3 (landmarkdb/classes/geometry.py): a retained class
                               # must be one scene point under the nominal poses of poses.csv (level
                               # cameras at one height); otherwise it is excluded as inconsistent_geometry
     max_ray_residual_deg: 3.0 # largest angle between a member's viewing ray and the triangulated point

@@ -60,7 +60,7 @@ def synthetic(nx: int, ny: int, per_pose: int, seed: int = 0):
 def case(size: str, per_pose: int, eps: int, tau: float) -> dict:
     import numpy as np
 
-    from landmarkdb import equivalence as eq
+    from landmarkdb.classes import equivalence as eq
     from landmarkdb.pose_graph import pairs_within
 
     nx, ny = (int(v) for v in size.split("x"))

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from landmarkdb import classes_truth as ct
-from landmarkdb import equivalence as eq
+from landmarkdb.classes import truth as ct
+from landmarkdb.classes import equivalence as eq
 from landmarkdb.artifacts import read_parquet
-from landmarkdb.capture import camera_pose
-from landmarkdb.classes_tables import descriptor_matrix, feature_poses, pose_graph
+from landmarkdb.render.capture import camera_pose
+from landmarkdb.classes.tables import descriptor_matrix, feature_poses, pose_graph
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.pose_graph import graph_distances, pairs_within
-from landmarkdb.scene import load_scene
+from landmarkdb.render.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

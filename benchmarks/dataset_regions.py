@@ -20,13 +20,13 @@ import numpy as np
 import yaml
 
 from landmarkdb.artifacts import read_parquet
-from landmarkdb.classes_tables import VISIBILITY_SCHEMA
+from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
                                       largest_hole)
 from landmarkdb.decomposition.exact import solve_exact
 from landmarkdb.regions import visibility_world
-from landmarkdb.sim_runs import window
+from landmarkdb.simulator.runs import window
 
 ROOT = Path(__file__).resolve().parents[1]
 

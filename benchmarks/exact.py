@@ -21,7 +21,7 @@ import yaml
 
 from landmarkdb.decomposition import decompose
 from landmarkdb.decomposition.exact import solve_exact
-from landmarkdb.sim_runs import algorithm_rng, warm_up, window
+from landmarkdb.simulator.runs import algorithm_rng, warm_up, window
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
 
 ROOT = Path(__file__).resolve().parents[1]

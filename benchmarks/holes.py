@@ -19,7 +19,7 @@ import yaml
 
 from landmarkdb.decomposition import (ALGORITHMS, bound_holes, eliminate_redundant, expand,
                                       largest_hole, shrink_visibility)
-from landmarkdb.sim_runs import algorithm_rng, warm_up
+from landmarkdb.simulator.runs import algorithm_rng, warm_up
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
 
 ROOT = Path(__file__).resolve().parents[1]

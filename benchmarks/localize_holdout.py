@@ -32,7 +32,7 @@ from landmarkdb.localize import (LocalizeParams, Query, full_database, image_pos
                                  localize_full, localize_regions, nearest_pose, random_subset,
                                  region_database, subset, summarization_ilp, visibility_rows)
 from landmarkdb.localize.points import PointParams, triangulate
-from landmarkdb.poses_tables import image_index
+from landmarkdb.poses.tables import image_index
 
 THRESHOLDS = ((0.25, 2.0), (0.5, 5.0), (5.0, 10.0))
 CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / "config.yaml").read_text())

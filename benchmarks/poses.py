@@ -34,14 +34,14 @@ import numpy as np
 import yaml
 
 from landmarkdb.artifacts import read_parquet
-from landmarkdb.colmap_check import map_database, metric_poses, write_database
+from landmarkdb.poses.colmap import map_database, metric_poses, write_database
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
-from landmarkdb.image_matching import match_radius_m, pair_correspondences
-from landmarkdb.motion import estimate_pairs
-from landmarkdb.pose_fit import fit_poses
-from landmarkdb.pose_metrics import compare
-from landmarkdb.pose_refine import RefineParams, refine_poses
-from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
+from landmarkdb.poses.image_matching import match_radius_m, pair_correspondences
+from landmarkdb.poses.motion import estimate_pairs
+from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.metrics import compare
+from landmarkdb.poses.refine import RefineParams, refine_poses
+from landmarkdb.poses.tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
 

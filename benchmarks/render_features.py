@@ -22,12 +22,12 @@ import numpy as np
 import yaml
 
 from landmarkdb.camera import Camera
-from landmarkdb.capture import camera_pose, plan
+from landmarkdb.render.capture import camera_pose, plan
 from landmarkdb.features import detect, sift_detector
-from landmarkdb.render import TexturePyramids, render_image
-from landmarkdb.room import build_room
-from landmarkdb.synthesize import expose
-from landmarkdb.textures import all_textures
+from landmarkdb.render.raycast import TexturePyramids, render_image
+from landmarkdb.render.room import build_room
+from landmarkdb.render.synthesize import expose
+from landmarkdb.render.textures import all_textures
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference" / "render_features.json"

@@ -19,8 +19,8 @@ import numpy as np
 import yaml
 
 from landmarkdb.decomposition import coverage, decompose, largest_hole
-from landmarkdb.sim_runs import algorithm_rng, warm_up
-from landmarkdb.sim_report import OURS, REFERENCE, THESIS_ALGORITHMS
+from landmarkdb.simulator.runs import algorithm_rng, warm_up
+from landmarkdb.simulator.summary import OURS, REFERENCE, THESIS_ALGORITHMS
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -27,7 +27,7 @@ import yaml
 from conftest import copy_workflow, snakemake, user_dataset
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.camera import Camera
-from landmarkdb.classes_tables import VISIBILITY_SCHEMA
+from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import check_pose_graph, probe_image
 from landmarkdb.decomposition import ALGORITHMS
 from landmarkdb.errors import InputError

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from landmarkdb.camera import Camera
-from landmarkdb.classes_geometry import consistent_classes, nominal_rays
-from landmarkdb.equivalence import INCONSISTENT, Classes
+from landmarkdb.classes.geometry import consistent_classes, nominal_rays
+from landmarkdb.classes.equivalence import INCONSISTENT, Classes
 
 CAMERA = Camera.from_hfov(640, 480, 60.0)
 

@@ -7,12 +7,12 @@ import itertools
 import numpy as np
 import pytest
 
-from landmarkdb import classes_truth as ct
+from landmarkdb.classes import truth as ct
 from landmarkdb.camera import Camera
-from landmarkdb.capture import camera_pose, plan
+from landmarkdb.render.capture import camera_pose, plan
 from landmarkdb.pose_graph import graph_distances, grid_adjacency
-from landmarkdb.render import project
-from landmarkdb.room import build_room
+from landmarkdb.render.raycast import project
+from landmarkdb.render.room import build_room
 
 TOL = ct.Tolerances(tolerance_m=0.02, tolerance_rel=0.15, scale_ratio=1.5, angle_deg=30.0)
 

@@ -8,10 +8,10 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb.camera import Camera
-from landmarkdb.colmap_check import (colmap_camera, map_database, metric_poses,
+from landmarkdb.poses.colmap import (colmap_camera, map_database, metric_poses,
                                      reconstruction_poses, write_database)
-from landmarkdb.motion import class_correspondences
-from landmarkdb.pose_metrics import compare
+from landmarkdb.poses.motion import class_correspondences
+from landmarkdb.poses.metrics import compare
 
 
 @pytest.fixture(scope="module")

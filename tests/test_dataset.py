@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from landmarkdb.camera import Camera
-from landmarkdb.capture import plan
+from landmarkdb.render.capture import plan
 from landmarkdb.dataset import (camera_to_yaml, check_images, check_pose_graph, unique_poses, has_grid_indices, poses_to_csv,
                                 read_camera, read_gray, read_poses)
 from landmarkdb.errors import InputError

@@ -12,8 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.cluster.hierarchy import DisjointSet
 
-from landmarkdb import equivalence as eq
-from landmarkdb.classes_tables import (classes_table, descriptor_matrix, feature_poses,
+from landmarkdb.classes import equivalence as eq
+from landmarkdb.classes.tables import (classes_table, descriptor_matrix, feature_poses,
                                        matches_from_table, matches_table, pose_graph)
 from landmarkdb.errors import InputError
 from landmarkdb.pose_graph import graph_distances, grid_adjacency, pairs_within

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from synthetic_views import make_views
 
-from landmarkdb.image_matching import (match_pairs, merge, mutual_ratio_matches,
+from landmarkdb.poses.image_matching import (match_pairs, merge, mutual_ratio_matches,
                                        overlapping_pairs, pair_correspondences)
-from landmarkdb.motion import Correspondences, estimate_pairs
-from landmarkdb.pose_fit import fit_poses
-from landmarkdb.pose_metrics import compare
+from landmarkdb.poses.motion import Correspondences, estimate_pairs
+from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.metrics import compare
 
 
 def corr(pairs: dict) -> Correspondences:

@@ -9,7 +9,7 @@ from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.features import DESCRIPTOR_SIZE, features_table
 from landmarkdb.landmarks import build, observations, representative
 from landmarkdb.pose_graph import grid_adjacency
-from landmarkdb.poses_tables import poses_table
+from landmarkdb.poses.tables import poses_table
 from landmarkdb.regions import regions_table, summary, visibility_world
 
 

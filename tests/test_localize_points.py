@@ -6,7 +6,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from landmarkdb.camera import Camera
-from landmarkdb.capture import world_from_cam
+from landmarkdb.render.capture import world_from_cam
 from landmarkdb.localize.points import PointParams, triangulate
 
 CAMERA = Camera.from_hfov(640, 480, 60.0)

@@ -5,7 +5,7 @@ import json
 import pytest
 
 from landmarkdb.errors import InputError
-from landmarkdb.metrics import deep_merge, merge_fragments
+from landmarkdb.report.metrics import deep_merge, merge_fragments
 
 
 def test_deep_merge_recurses_and_later_wins():

@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
-from landmarkdb.motion import (ESSENTIAL, HOMOGRAPHY, Correspondences, _cheiral_decomposition,
+from landmarkdb.poses.motion import (ESSENTIAL, HOMOGRAPHY, Correspondences, _cheiral_decomposition,
                                class_correspondences, estimate_motion, estimate_pairs,
                                pair_weight, select_pairs)
 

@@ -7,10 +7,10 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
-from landmarkdb.motion import class_correspondences, estimate_pairs
-from landmarkdb.pose_fit import (NO_ROTATION, NOT_RIGID, fit_poses, heading_prior_pairs,
+from landmarkdb.poses.motion import class_correspondences, estimate_pairs
+from landmarkdb.poses.fit import (NO_ROTATION, NOT_RIGID, fit_poses, heading_prior_pairs,
                                 level_world_from_cam)
-from landmarkdb.pose_metrics import compare
+from landmarkdb.poses.metrics import compare
 
 ROTATION = dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
 TRANSLATION = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0, distance_sigma_m=0.05)

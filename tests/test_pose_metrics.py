@@ -7,7 +7,7 @@ from scipy.spatial.transform import Rotation
 
 from landmarkdb import quaternion as quat
 from landmarkdb.alignment import transform_poses
-from landmarkdb.pose_metrics import compare, poses_metrics
+from landmarkdb.poses.metrics import compare, poses_metrics
 
 
 def poses(n, seed):

@@ -8,8 +8,8 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb.errors import InputError
-from landmarkdb.motion import class_correspondences, estimate_pairs
-from landmarkdb.poses_tables import (QUAT_CFW, image_index, keypoint_descriptors, keypoint_xy,
+from landmarkdb.poses.motion import class_correspondences, estimate_pairs
+from landmarkdb.poses.tables import (QUAT_CFW, image_index, keypoint_descriptors, keypoint_xy,
                                      pairs_table, poses_table, read_method, read_pairs)
 
 

@@ -7,11 +7,11 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from landmarkdb.camera import Camera
-from landmarkdb.capture import camera_pose, plan, world_from_cam
-from landmarkdb.render import TexturePyramids, project, raycast, render_image, visible
-from landmarkdb.room import build_room
-from landmarkdb.scene import Scene, Surface
-from landmarkdb.textures import all_textures
+from landmarkdb.render.capture import camera_pose, plan, world_from_cam
+from landmarkdb.render.raycast import TexturePyramids, project, raycast, render_image, visible
+from landmarkdb.render.room import build_room
+from landmarkdb.render.scene import Scene, Surface
+from landmarkdb.render.textures import all_textures
 
 TPM = 200
 

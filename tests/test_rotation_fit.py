@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from landmarkdb import quaternion as quat
-from landmarkdb.rotation_fit import (consensus_guess, fit_rotations, refine, residuals_deg,
+from landmarkdb.poses.rotation_fit import (consensus_guess, fit_rotations, refine, residuals_deg,
                                      system_matrix)
 
 FIT = dict(max_residual_deg=2.0, robust_rounds=4)

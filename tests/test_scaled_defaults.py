@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pyarrow as pa
 
-from landmarkdb.classes_geometry import level_check_verdict
+from landmarkdb.classes.geometry import level_check_verdict
 from landmarkdb.dataset import POSES_SCHEMA
 from landmarkdb.filtering import FilterParams, filter_visibility, nothing_left_message
-from landmarkdb.image_matching import match_radius_m
+from landmarkdb.poses.image_matching import match_radius_m
 
 
 def poses_at(xy: np.ndarray, images_per_pose: int = 1) -> pa.Table:

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from landmarkdb.camera import Camera
-from landmarkdb.render import project as render_project
+from landmarkdb.render.raycast import project as render_project
 from landmarkdb.tracking import (EKFParams, FrameScores, FreeFloor, MCLParams, Observation,
                                  OdometryNoise, PathParams, ProtocolParams, Rig, compose, errors,
                                  kidnap_sequence, noisy_odometry, project, random_path, relative,

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from landmarkdb.alignment import align_similarity
-from landmarkdb.translation_fit import (direction_residuals_deg, fit_positions,
+from landmarkdb.poses.translation_fit import (direction_residuals_deg, fit_positions,
                                         incrementally_solvable, solve_system, system_matrix)
 
 FIT = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0)
@@ -146,7 +146,7 @@ def test_solution_does_not_depend_on_the_gauge_node():
 
 
 def test_dense_and_sparse_eigensolvers_agree(monkeypatch):
-    import landmarkdb.translation_fit as tf
+    import landmarkdb.poses.translation_fit as tf
 
     rng = np.random.default_rng(8)
     pos = grid_nodes(4, 3, rng)

@@ -10,7 +10,7 @@ import yaml
 
 from conftest import snakemake
 from landmarkdb.artifacts import read_provenance
-from landmarkdb.classes_tables import CLASSES_SCHEMA, VISIBILITY_SCHEMA
+from landmarkdb.classes.tables import CLASSES_SCHEMA, VISIBILITY_SCHEMA
 from landmarkdb.dataset import read_poses
 
 

@@ -10,7 +10,7 @@ import pycolmap
 
 from landmarkdb.artifacts import read_provenance
 from landmarkdb.dataset import read_poses
-from landmarkdb.poses_tables import CENTRE, QUAT_CFW
+from landmarkdb.poses.tables import CENTRE, QUAT_CFW
 
 METHODS = ["ours", "ours_refined", "colmap_incremental", "colmap_global", "truth"]
 

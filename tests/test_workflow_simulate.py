@@ -10,7 +10,7 @@ import yaml
 
 from conftest import copy_workflow, snakemake
 from landmarkdb.artifacts import read_provenance
-from landmarkdb.sim_report import THESIS_REGIONS
+from landmarkdb.simulator.summary import THESIS_REGIONS
 
 SMALL = {"rectangle": {"width_m": [{"p": 1.0, "normal": [12.0, 1.0]}],
                        "height_m": [{"p": 1.0, "normal": [10.0, 1.0]}]}}

@@ -10,7 +10,7 @@ directions projected onto it. Images whose centres lie within ``merge_radius`` o
 
 Export: a dataset's results become a COLMAP database and a sparse model. The database is the poses
 stage's ``colmap/database.db`` (our keypoints, the class matches of every candidate pair and
-COLMAP's verified two-view geometries; see :mod:`landmarkdb.colmap_check`) with our SIFT
+COLMAP's verified two-view geometries; see :mod:`landmarkdb.poses.colmap`) with our SIFT
 descriptors added; the model holds one method's poses from ``poses.parquet`` (``ours`` by default)
 with the database's camera, image ids and keypoints, and the 3-D points that COLMAP's point
 triangulator finds from the database's verified matches with those poses held fixed.
@@ -48,7 +48,7 @@ from .dataset import (POSES_SCHEMA, camera_to_yaml, check_images, check_pose_gra
 from .errors import InputError, shown
 from .features import descriptors
 from .pose_graph import PositionGraph, snap_to_grid
-from .poses_tables import CENTRE, QUAT_CFW
+from .poses.tables import CENTRE, QUAT_CFW
 
 _PIXEL_SHIFT = 0.5
 # Models that are a pinhole when their distortion parameters are zero (fisheye models are not).

@@ -7,7 +7,7 @@ import os
 import jsonschema
 import yaml
 
-from .room import wall_slots
+from .render.room import wall_slots
 
 
 class ConfigError(ValueError):

@@ -6,11 +6,11 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_geometry import consistent_classes, level_check_verdict
-from landmarkdb.classes_tables import (classes_table, feature_image_rows, image_poses,
+from landmarkdb.classes.geometry import consistent_classes, level_check_verdict
+from landmarkdb.classes.tables import (classes_table, feature_image_rows, image_poses,
                                        matches_from_table, pose_graph, visibility_table)
 from landmarkdb.dataset import read_camera, read_poses
-from landmarkdb.equivalence import Matches, equivalence_classes, summary, visibility_pairs
+from landmarkdb.classes.equivalence import Matches, equivalence_classes, summary, visibility_pairs
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
 

@@ -2,10 +2,10 @@
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet
-from landmarkdb.classes_tables import descriptor_matrix, feature_poses, matches_table, pose_graph
+from landmarkdb.classes.tables import descriptor_matrix, feature_poses, matches_table, pose_graph
 from landmarkdb.dataset import check_pose_graph, read_poses
 from landmarkdb.features import FEATURES_SCHEMA
-from landmarkdb.equivalence import match_pairs, pair_cost, pose_offsets, split_pairs
+from landmarkdb.classes.equivalence import match_pairs, pair_cost, pose_offsets, split_pairs
 from landmarkdb.logs import log, progress
 from landmarkdb.pose_graph import PositionGraph, graph_provenance, pairs_within
 

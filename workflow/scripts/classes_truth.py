@@ -6,14 +6,14 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_text
-from landmarkdb.capture import camera_pose
-from landmarkdb.classes_tables import feature_poses, pose_graph
-from landmarkdb.classes_truth import Tolerances, evaluate, keypoint_truth, true_pairs
+from landmarkdb.render.capture import camera_pose
+from landmarkdb.classes.tables import feature_poses, pose_graph
+from landmarkdb.classes.truth import Tolerances, evaluate, keypoint_truth, true_pairs
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.errors import InputError
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_distances
-from landmarkdb.scene import load_scene
+from landmarkdb.render.scene import load_scene
 
 
 def main(snakemake):

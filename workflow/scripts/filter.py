@@ -7,7 +7,7 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_tables import VISIBILITY_SCHEMA
+from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.filtering import (FilterParams, filter_visibility, filter_visibility_graph,
                                   nothing_left_message)

@@ -7,15 +7,15 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_text
-from landmarkdb.capture import camera_pose
-from landmarkdb.classes_tables import feature_poses, pose_graph
-from landmarkdb.classes_truth import Tolerances, evaluate, keypoint_truth, true_pairs
+from landmarkdb.render.capture import camera_pose
+from landmarkdb.classes.tables import feature_poses, pose_graph
+from landmarkdb.classes.truth import Tolerances, evaluate, keypoint_truth, true_pairs
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.localize.points import PointParams, member_inputs, triangulate
 from landmarkdb.localize.tables import read_point_inputs
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import graph_distances
-from landmarkdb.scene import load_scene
+from landmarkdb.render.scene import load_scene
 
 KEYS = ("purity", "purity_min16_poses", "purity_majority", "impure_classes", "wrong_image_features",
         "truth_classes_evaluated", "pairwise_precision", "pairwise_recall")

@@ -2,7 +2,7 @@
 
 from landmarkdb import stage
 from landmarkdb.localize.queries import QueryPlanParams, query_plan
-from landmarkdb.synthesize import render_views
+from landmarkdb.render.synthesize import render_views
 
 
 def main(snakemake):

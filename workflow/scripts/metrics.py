@@ -4,7 +4,7 @@ import json
 
 from landmarkdb import stage
 from landmarkdb.artifacts import write_text
-from landmarkdb.metrics import merge_fragments
+from landmarkdb.report.metrics import merge_fragments
 
 
 def main(snakemake):

@@ -4,10 +4,10 @@ import json
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_text
-from landmarkdb.colmap_check import write_database
+from landmarkdb.poses.colmap import write_database
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses_tables import keypoint_xy, read_pairs
+from landmarkdb.poses.tables import keypoint_xy, read_pairs
 
 
 def main(snakemake):

@@ -15,10 +15,10 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import write_parquet, write_text
-from landmarkdb.colmap_check import map_database, metric_poses
+from landmarkdb.poses.colmap import map_database, metric_poses
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses_tables import poses_table
+from landmarkdb.poses.tables import poses_table
 
 
 @contextlib.contextmanager

@@ -8,8 +8,8 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_metrics import ESTIMATES, OPTIONAL, poses_metrics
-from landmarkdb.poses_tables import poses_table, read_method, read_reason, read_truth
+from landmarkdb.poses.metrics import ESTIMATES, OPTIONAL, poses_metrics
+from landmarkdb.poses.tables import poses_table, read_method, read_reason, read_truth
 
 
 def main(snakemake):

@@ -9,8 +9,8 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_fit import fit_poses
-from landmarkdb.poses_tables import poses_table, read_pairs
+from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.tables import poses_table, read_pairs
 
 
 def main(snakemake):

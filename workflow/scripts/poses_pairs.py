@@ -8,11 +8,11 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_camera, read_poses
-from landmarkdb.image_matching import match_radius_m
+from landmarkdb.poses.image_matching import match_radius_m
 from landmarkdb.logs import log
-from landmarkdb.image_matching import pair_correspondences
-from landmarkdb.motion import HOMOGRAPHY, estimate_pairs
-from landmarkdb.poses_tables import class_rows, keypoint_descriptors, keypoint_xy, pairs_table
+from landmarkdb.poses.image_matching import pair_correspondences
+from landmarkdb.poses.motion import HOMOGRAPHY, estimate_pairs
+from landmarkdb.poses.tables import class_rows, keypoint_descriptors, keypoint_xy, pairs_table
 
 
 def main(snakemake):

@@ -9,8 +9,8 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_refine import RefineParams, refine_poses
-from landmarkdb.poses_tables import (keypoint_xy, poses_table, read_method, read_pair_inliers,
+from landmarkdb.poses.refine import RefineParams, refine_poses
+from landmarkdb.poses.tables import (keypoint_xy, poses_table, read_method, read_pair_inliers,
                                      read_reason)
 
 

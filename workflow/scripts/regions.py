@@ -6,7 +6,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes_tables import VISIBILITY_SCHEMA
+from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.logs import log

@@ -1,7 +1,7 @@
 """Snakemake script of rule render_dataset: render a synthetic preset and its ground truth."""
 
 from landmarkdb import stage
-from landmarkdb.synthesize import synthesize_dataset
+from landmarkdb.render.synthesize import synthesize_dataset
 
 
 def main(snakemake):

@@ -4,7 +4,7 @@ chunk of worlds."""
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet
 from landmarkdb.logs import log
-from landmarkdb.sim_runs import rows_table, runs_of, unbatch, warm_up, world_rows
+from landmarkdb.simulator.runs import rows_table, runs_of, unbatch, warm_up, world_rows
 from landmarkdb.simulator import settings_from_config
 
 CHECK_EVERY = 5  # verify every decomposition of every 5th world of a chunk (check_decomposition)

@@ -4,7 +4,7 @@ import pyarrow as pa
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet
-from landmarkdb.sim_runs import ROW_SCHEMA
+from landmarkdb.simulator.runs import ROW_SCHEMA
 
 
 def main(snakemake):

@@ -3,7 +3,7 @@
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet
 from landmarkdb.logs import log
-from landmarkdb.sim_runs import EXACT, optimum_rows, rows_table, unbatch, warm_up
+from landmarkdb.simulator.runs import EXACT, optimum_rows, rows_table, unbatch, warm_up
 from landmarkdb.simulator import settings_from_config
 
 

@@ -4,7 +4,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import atomic_path
 from landmarkdb.decomposition import coverage, decompose
 from landmarkdb.errors import InputError
-from landmarkdb.sim_runs import algorithm_rng
+from landmarkdb.simulator.runs import algorithm_rng
 from landmarkdb.simulator import generate_world, plot_world, settings_from_config, world_rng
 
 

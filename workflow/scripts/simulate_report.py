@@ -4,7 +4,7 @@ import json
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_text
-from landmarkdb.sim_report import summarise, tables_markdown
+from landmarkdb.simulator.summary import summarise, tables_markdown
 
 
 def main(snakemake):

@@ -4,7 +4,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import write_parquet
 from landmarkdb.errors import InputError
 from landmarkdb.logs import log
-from landmarkdb.sim_runs import batch_table
+from landmarkdb.simulator.runs import batch_table
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng, world_to_table
 
 

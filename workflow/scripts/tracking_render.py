@@ -10,7 +10,7 @@ from landmarkdb.artifacts import write_text
 from landmarkdb.localize.queries import nearest_cells
 from landmarkdb.logs import log
 from landmarkdb.dataset import POSES_SCHEMA
-from landmarkdb.synthesize import render_views
+from landmarkdb.render.synthesize import render_views
 from landmarkdb.tracking import random_path, noisy_odometry
 from landmarkdb.tracking.recording import frames_csv, images_csv, render_plan, rig_yaml
 from landmarkdb.tracking.settings import TrackingSettings, path_params, preset_floor

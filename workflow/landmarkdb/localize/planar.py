@@ -40,7 +40,7 @@ from scipy.spatial.transform import Rotation
 from skimage.measure import ransac
 
 from ..camera import Camera
-from ..capture import world_from_cam
+from ..render.capture import world_from_cam
 from .pnp import PoseResult
 
 _LEVEL = world_from_cam(0.0)

@@ -16,8 +16,8 @@ import numpy as np
 import pycolmap
 
 from ..camera import Camera
-from ..capture import world_from_cam
-from ..colmap_check import colmap_camera
+from ..render.capture import world_from_cam
+from ..poses.colmap import colmap_camera
 
 _PIXEL_SHIFT = 0.5
 

@@ -20,7 +20,7 @@ import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
 from ..camera import Camera
-from ..classes_geometry import consistent_members, ray_point
+from ..classes.geometry import consistent_members, ray_point
 
 POINTS_SCHEMA = pa.schema([
     ("class", pa.int32()),
@@ -118,7 +118,7 @@ def member_inputs(classes: pa.Table, features: pa.Table, fitted: pa.Table, names
     """The retained class members and :func:`triangulate`'s per-member inputs from the stage
     tables: classes.parquet and features.parquet (same rows), the fitted poses of method ours and
     the dataset's image names. Returns (member row indices into classes, class ids, kwargs)."""
-    from ..poses_tables import image_index, read_method  # table edge helpers of the poses stage
+    from ..poses.tables import image_index, read_method  # table edge helpers of the poses stage
 
     rows = np.flatnonzero(np.asarray(classes.column("class").is_valid()))
     q, centres, registered = read_method(fitted, names, source)

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 
-from ..capture import cameras_table
+from ..render.capture import cameras_table
 from ..dataset import POSES_SCHEMA, image_files
 from ..errors import InputError
 

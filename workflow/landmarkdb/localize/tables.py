@@ -45,7 +45,7 @@ ESTIMATES_SCHEMA = pa.schema([
 def read_query_features(features_path: str, images: list[str], offsets_deg, query_of_image,
                         n_queries: int):
     """The :class:`localizer.Query` of every query from queries/features.parquet."""
-    from ..poses_tables import keypoint_descriptors, keypoint_xy
+    from ..poses.tables import keypoint_descriptors, keypoint_xy
     from .localizer import Query
 
     features = read_parquet(features_path, columns=["image", "keypoint", "x", "y", "descriptor"])

@@ -1,6 +1,6 @@
 """The simulator's report page (reports/sim/index.html): Tables 8.2-8.4 of the thesis next to ours.
 
-Built from reports/sim/metrics.json (:func:`landmarkdb.sim_report.summarise`), the example world
+Built from reports/sim/metrics.json (:func:`landmarkdb.simulator.summary.summarise`), the example world
 drawing reports/sim/world.png and the simulator jobs' benchmark seconds.
 """
 

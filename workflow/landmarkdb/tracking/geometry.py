@@ -5,7 +5,7 @@ an odometry increment ``(dx, dy, dyaw)`` is the motion in the frame of the pose 
 The rig is the database's sensing model: level pinhole cameras at one height on the robot's
 vertical axis, turned by fixed heading offsets from the robot's heading (SPEC §0: the robot turns
 in place; a moving robot carries the same set of cameras). Camera axes follow
-:func:`landmarkdb.capture.world_from_cam`, the project's one level-camera convention.
+:func:`landmarkdb.render.capture.world_from_cam`, the project's one level-camera convention.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..camera import Camera
-from ..capture import world_from_cam
+from ..render.capture import world_from_cam
 
 # R_world_from_cam of a level camera with yaw 0: its forward axis is the robot frame's +x
 _BASE = world_from_cam(0.0)

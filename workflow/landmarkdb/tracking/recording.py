@@ -29,7 +29,7 @@ import numpy as np
 import pyarrow as pa
 import yaml
 
-from ..capture import cameras_table
+from ..render.capture import cameras_table
 from ..dataset import read_text
 from ..errors import InputError
 

@@ -28,13 +28,13 @@ import pyarrow.compute as pc
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from .decomposition import (Incidence, check_decomposition, components, decompose, eps_covered,
+from ..decomposition import (Incidence, check_decomposition, components, decompose, eps_covered,
                             k_coverable)
-from .decomposition.exact import solve_exact
-from .errors import InputError
-from .simulator import world_from_table
-from .simulator.table import META_KEY
-from .world import Decomposition, World
+from ..decomposition.exact import solve_exact
+from ..errors import InputError
+from . import world_from_table
+from .table import META_KEY
+from ..world import Decomposition, World
 
 BATCH_KEY = b"landmarkdb.worlds"
 EXACT = "MILP"  # the algorithm name of the exact optimum's own rows

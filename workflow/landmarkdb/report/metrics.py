@@ -6,7 +6,7 @@ import json
 import os
 from collections.abc import Iterable
 
-from .errors import InputError
+from ..errors import InputError
 
 
 def deep_merge(base: dict, extra: dict) -> dict:

@@ -37,7 +37,7 @@ import numpy as np
 import pycolmap
 import scipy.sparse as sp
 
-from . import quaternion as quat
+from .. import quaternion as quat
 
 METHODS = {"magsac": cv2.USAC_MAGSAC, "accurate": cv2.USAC_ACCURATE}
 

@@ -5,7 +5,7 @@ metres along two in-plane axes (``u_axis``, ``v_axis``), with the texture's row 
 *Elements* are labelled parts of a surface texture (a poster instance, the floor tiles, ...) so that
 the ground truth can say which texture element a surface point lies on and whether that element
 occurs more than once in the scene. The whole description is plain JSON; the texture pixels are
-regenerated from it deterministically (see :mod:`landmarkdb.textures`).
+regenerated from it deterministically (see :mod:`landmarkdb.render.textures`).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 
 AXES = "xyz"
 

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .camera import Camera
+from ..camera import Camera
 from .equivalence import INCONSISTENT, Classes
 
 

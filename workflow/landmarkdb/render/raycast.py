@@ -18,7 +18,7 @@ import cv2
 import numba
 import numpy as np
 
-from .camera import Camera
+from ..camera import Camera
 from .scene import Scene
 
 _NO_HIT = np.inf

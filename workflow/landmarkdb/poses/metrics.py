@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import quaternion as quat
-from .alignment import align_by_rotations, align_poses
+from .. import quaternion as quat
+from ..alignment import align_by_rotations, align_poses
 
 
 def compare(q_est: np.ndarray, c_est: np.ndarray, reg_est: np.ndarray, q_ref: np.ndarray,

@@ -10,11 +10,11 @@ import numpy as np
 import pyarrow as pa
 import scipy.sparse as sp
 
-from .dataset import unique_poses
+from ..dataset import unique_poses
 from .equivalence import REASONS, Classes, Matches
-from .errors import InputError
-from .features import DESCRIPTOR_SIZE, descriptors
-from .pose_graph import PositionGraph, pose_adjacency
+from ..errors import InputError
+from ..features import DESCRIPTOR_SIZE, descriptors
+from ..pose_graph import PositionGraph, pose_adjacency
 
 MATCHES_SCHEMA = pa.schema([
     ("f", pa.int64()),  # feature row in features.parquet

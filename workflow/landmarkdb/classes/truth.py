@@ -34,10 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .camera import Camera
+from ..camera import Camera
 from .equivalence import sorted_unique, unique_pairs
-from .render import raycast
-from .scene import Scene
+from ..render.raycast import raycast
+from ..render.scene import Scene
 
 THESIS_MIN_POSES = 16  # the thesis counts classes seen from at least 16 poses (897 on its data)
 

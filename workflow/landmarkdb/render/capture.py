@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
-from .dataset import POSES_SCHEMA
+from ..dataset import POSES_SCHEMA
 
 # camera axes at yaw 0 in the world: x_cam -> -y, y_cam -> -z, z_cam (forward) -> +x
 _BASE = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])

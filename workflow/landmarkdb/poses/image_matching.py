@@ -23,9 +23,9 @@ import pyarrow as pa
 from scipy.spatial import cKDTree
 from threadpoolctl import threadpool_limits
 
-from .dataset import unique_poses
+from ..dataset import unique_poses
 from .motion import Correspondences, class_correspondences, select_pairs
-from .pose_graph import median_spacing
+from ..pose_graph import median_spacing
 
 
 def overlapping_pairs(pose_of_image: np.ndarray, xy: np.ndarray, yaw_deg: np.ndarray, *,

@@ -9,8 +9,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from .classes_tables import descriptor_matrix
-from .errors import InputError
+from ..classes.tables import descriptor_matrix
+from ..errors import InputError
 from .motion import HOMOGRAPHY, Correspondences, PairEstimates
 
 QUAT_CFW = ["qw_cam_from_world", "qx_cam_from_world", "qy_cam_from_world", "qz_cam_from_world"]

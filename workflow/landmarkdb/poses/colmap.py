@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pycolmap
 
-from .alignment import align_poses
-from .camera import Camera
+from ..alignment import align_poses
+from ..camera import Camera
 
 MAPPERS = ("incremental", "global")
 _PIXEL_SHIFT = 0.5

@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 import pycolmap
 
-from . import quaternion as quat
-from .pose_fit import level_and_place
-from .pose_graph import median_spacing
+from .. import quaternion as quat
+from .fit import level_and_place
+from ..pose_graph import median_spacing
 
 
 @dataclass(frozen=True)

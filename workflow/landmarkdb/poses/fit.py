@@ -34,8 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import quaternion as quat
-from .alignment import (align_horizontal, levelling_rotation, plane_tilt_deg, tilt_deg,
+from .. import quaternion as quat
+from ..alignment import (align_horizontal, levelling_rotation, plane_tilt_deg, tilt_deg,
                         transform_poses)
 from .rotation_fit import fit_rotations
 from .translation_fit import fit_positions, world_directions

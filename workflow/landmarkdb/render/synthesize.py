@@ -13,12 +13,12 @@ import numba
 import numpy as np
 import pyarrow as pa
 
-from .artifacts import umask_mode, write_parquet, write_text
-from .camera import Camera
+from ..artifacts import umask_mode, write_parquet, write_text
+from ..camera import Camera
 from .capture import camera_pose, plan
-from .dataset import camera_to_yaml, poses_to_csv
-from .logs import log, progress
-from .render import TexturePyramids, render_image
+from ..dataset import camera_to_yaml, poses_to_csv
+from ..logs import log, progress
+from .raycast import TexturePyramids, render_image
 from .room import build_room
 from .scene import Scene
 from .textures import all_textures

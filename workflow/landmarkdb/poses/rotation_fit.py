@@ -40,7 +40,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu
 
-from . import quaternion as quat
+from .. import quaternion as quat
 
 
 @dataclass(frozen=True)

@@ -9,6 +9,16 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+WORKFLOW_TESTS = Path(__file__).resolve().parent / "workflow"  # end-to-end tests: Snakemake runs
+PIPELINE_FIXTURES = {"tiny_run", "tiny_dataset"}  # a test that asks for one runs the pipeline
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark slow every end-to-end test: those in tests/workflow/ and those using a pipeline run."""
+    for item in items:
+        if WORKFLOW_TESTS in Path(item.path).parents or PIPELINE_FIXTURES & set(
+                getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
 
 
 @pytest.fixture(scope="session")

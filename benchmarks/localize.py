@@ -40,7 +40,7 @@ def replicate(db: LandmarkDatabase, copies: int, shift_m: float, rng: np.random.
     """``copies`` copies of ``db`` side by side along x (module doc)."""
     if copies == 1:
         return db
-    n, m = db.n_points, db.n_descriptors
+    n = db.n_points
     noise = lambda: np.clip(db.descriptors + rng.normal(0, 8, db.descriptors.shape), 0, 255)  # noqa: E731
     desc = np.concatenate([db.descriptors] + [noise() for _ in range(copies - 1)]).astype(np.float32)
     xyz = np.concatenate([db.xyz + [c * shift_m, 0, 0] for c in range(copies)])

@@ -1,7 +1,5 @@
 """Snakemake script of rule render_trajectory: one trajectory of a preset, in the trajectory format."""
 
-import math
-from pathlib import Path
 
 import numpy as np
 

@@ -80,7 +80,7 @@ def metric_fragments(dataset):
             + tracking_metric_fragments(dataset))
 
 
-# The report page (rule report_html): its figure files, wrapped for `snakemake --report`, and inputs.
+# The report page (report_html): its figure files, wrapped for `snakemake --report`, and inputs.
 REPORT_FIGURES = {  # figure name -> (caption file under workflow/report/, report category)
     "keypoints": ("keypoints.rst", "1 Dataset"),
     "poses_per_class": ("poses_per_class.rst", "2 Feature classes"),
@@ -148,7 +148,7 @@ def sim_optimum_chunks(setting):
 
 
 def poses_gather_inputs(wildcards):
-    """Inputs of rule poses_gather: every method's poses and timings, and ground truth for a
+    """Inputs of poses_gather: every method's poses and timings, and ground truth for a
     preset or for any dataset that brings its own gt/cameras.parquet (then scored the same way)."""
     root = f"data/{wildcards.dataset}"
     inputs = {
@@ -167,4 +167,113 @@ def poses_gather_inputs(wildcards):
     truth = f"{root}/gt/cameras.parquet"
     if is_preset(wildcards.dataset) or Path(truth).exists():
         inputs["truth"] = truth
+    return inputs
+
+
+# Stage "localize" (rules/localize.smk): its parameters, outputs and inputs. The rule files hold
+# rules only (snakemake --lint: no functions next to rules).
+
+LOC = config["localize"]
+# what shapes an estimate
+LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_time_limit_s", "localizer")}
+LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
+    s for s in REGION_SETTINGS if s in LOC["settings"]]
+
+
+def has_queries(dataset):
+    """A preset, or a user's dataset with a queries/images folder."""
+    return is_preset(dataset) or Path(f"data/{dataset}/queries/images").is_dir()
+
+
+def localization_outputs(dataset):
+    """Every per-query table of the localize stage (none without queries)."""
+    if not has_queries(dataset):
+        return []
+    root = f"data/{dataset}/localization"
+    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
+                                     for m in ("regions", "online", "kcover", "random", "ilp")]
+    return [f"{root}/{m}.parquet" for m in methods]
+
+
+def localize_metric_fragments(dataset):
+    """The localize stage's metrics fragments (merged into metrics.json by rule metrics)."""
+    root = f"data/{dataset}/metrics"
+    names = ["points"] + (["points_truth"] if is_preset(dataset) else [])
+    names += ["localization"] if has_queries(dataset) else []
+    return [f"{root}/{n}.json" for n in names]
+
+
+def query_inputs(wildcards):
+    """The query set's files: poses.csv only where it exists (a user's may lack the truth)."""
+    root = f"data/{wildcards.dataset}/queries"
+    inputs = {"images": f"{root}/images", "query_camera": f"{root}/camera.yaml",
+              "query_features": f"{root}/features.parquet"}
+    if is_preset(wildcards.dataset) or Path(f"{root}/poses.csv").exists():
+        inputs["query_poses"] = f"{root}/poses.csv"
+    return inputs
+
+
+def localize_inputs(wildcards):
+    root = f"data/{wildcards.dataset}"
+    return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
+            "points": f"{root}/points.parquet", "fitted": f"{root}/poses/ours.parquet",
+            "poses": f"{root}/poses.csv"}
+
+
+def localize_report_inputs(dataset):
+    """Inputs of report_html from the localize stage: the per-query tables and the query truth."""
+    if not has_queries(dataset):
+        return {}
+    inputs = {"localization": localization_outputs(dataset)}
+    poses = f"data/{dataset}/queries/poses.csv"
+    if is_preset(dataset) or Path(poses).exists():
+        inputs["query_poses"] = poses
+    return inputs
+
+
+# Stage "tracking" (rules/tracking.smk): its parameters, outputs and inputs.
+
+TRK = config["tracking"]
+TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
+TRACK_CAMERAS = ["rig", "forward"]
+
+
+def trajectories(dataset):
+    """Trajectory names: a preset's from the config, a user's dataset's folders that hold frames.csv."""
+    if is_preset(dataset):
+        return list(TRK["trajectories"].get(dataset, {}).get("frames", {}))
+    root = Path(f"data/{dataset}/trajectories")
+    return sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
+
+
+def tracking_outputs(dataset):
+    """Every per-frame table of the tracking stage."""
+    root = f"data/{dataset}/tracking"
+    out = []
+    for t in trajectories(dataset):
+        out.append(f"{root}/odometry_{t}.parquet")
+        out += [f"{root}/{m}-{c}-{d}_{t}.parquet" for d in TRK["databases"] for m in TRACKERS
+                for c in TRACK_CAMERAS]
+    return out
+
+
+def tracking_metric_fragments(dataset):
+    return [f"data/{dataset}/metrics/tracking.json"] if trajectories(dataset) else []
+
+
+def trajectory_files(wildcards):
+    root = f"data/{wildcards.dataset}/trajectories/{wildcards.trajectory}"
+    return {"frames": f"{root}/frames.csv", "image_list": f"{root}/images.csv", "rig": f"{root}/rig.yaml",
+            "camera": f"{root}/camera.yaml", "images": f"{root}/images"}
+
+
+def tracking_database_inputs(wildcards):
+    root = f"data/{wildcards.dataset}"
+    inputs = {**trajectory_files(wildcards),
+              "features": f"{root}/tracking/features/{wildcards.trajectory}.parquet",
+              "members": f"{root}/localization/members.parquet", "points": f"{root}/points.parquet",
+              "fitted": f"{root}/poses.parquet", "poses": f"{root}/poses.csv"}
+    if wildcards.database != "full":
+        inputs["landmarks"] = f"{root}/landmarks/{wildcards.database}.parquet"
+        inputs["regions"] = f"{root}/regions/{wildcards.database}.parquet"
     return inputs

@@ -3,45 +3,6 @@
 # section. A preset renders its query set; a user's dataset is localized when it brings
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
 
-LOC = config["localize"]
-LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_time_limit_s", "localizer")}  # what shapes an estimate
-LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
-    s for s in REGION_SETTINGS if s in LOC["settings"]]
-
-
-def has_queries(dataset):
-    """A preset, or a user's dataset with a queries/images folder."""
-    return is_preset(dataset) or Path(f"data/{dataset}/queries/images").is_dir()
-
-
-def localization_outputs(dataset):
-    """Every per-query table of the localize stage (none without queries)."""
-    if not has_queries(dataset):
-        return []
-    root = f"data/{dataset}/localization"
-    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
-                                     for m in ("regions", "online", "kcover", "random", "ilp")]
-    return [f"{root}/{m}.parquet" for m in methods]
-
-
-def localize_metric_fragments(dataset):
-    """The localize stage's metrics fragments (merged into metrics.json by rule metrics)."""
-    root = f"data/{dataset}/metrics"
-    names = ["points"] + (["points_truth"] if is_preset(dataset) else [])
-    names += ["localization"] if has_queries(dataset) else []
-    return [f"{root}/{n}.json" for n in names]
-
-
-def query_inputs(wildcards):
-    """The query set's files: poses.csv only where it exists (a user's may lack the truth)."""
-    root = f"data/{wildcards.dataset}/queries"
-    inputs = {"images": f"{root}/images", "query_camera": f"{root}/camera.yaml",
-              "query_features": f"{root}/features.parquet"}
-    if is_preset(wildcards.dataset) or Path(f"{root}/poses.csv").exists():
-        inputs["query_poses"] = f"{root}/poses.csv"
-    return inputs
-
-
 rule render_queries:
     output:
         images=directory("data/{dataset}/queries/images"),
@@ -140,13 +101,6 @@ rule localize_members:
         "../scripts/localize_members.py"
 
 
-def localize_inputs(wildcards):
-    root = f"data/{wildcards.dataset}"
-    return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
-            "points": f"{root}/points.parquet", "fitted": f"{root}/poses/ours.parquet",
-            "poses": f"{root}/poses.csv"}
-
-
 rule localize_full:
     input:
         unpack(localize_inputs),
@@ -206,14 +160,3 @@ rule localize_metrics:
         "data/{dataset}/logs/localize/metrics.log",
     script:
         "../scripts/localize_metrics.py"
-
-
-def localize_report_inputs(dataset):
-    """Inputs of rule report_html from this stage: the per-query tables and the query truth."""
-    if not has_queries(dataset):
-        return {}
-    inputs = {"localization": localization_outputs(dataset)}
-    poses = f"data/{dataset}/queries/poses.csv"
-    if is_preset(dataset) or Path(poses).exists():
-        inputs["query_poses"] = poses
-    return inputs

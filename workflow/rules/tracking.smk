@@ -3,52 +3,6 @@
 # database: sigma-MCL, EKF (active, all), the single-frame localizer, each with the rig and with the
 # forward camera alone, and dead reckoning; metrics fragment and report section.
 
-TRK = config["tracking"]
-TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
-TRACK_CAMERAS = ["rig", "forward"]
-
-
-def trajectories(dataset):
-    """Trajectory names: a preset's from the config, a user's dataset's folders that hold frames.csv."""
-    if is_preset(dataset):
-        return list(TRK["trajectories"].get(dataset, {}).get("frames", {}))
-    root = Path(f"data/{dataset}/trajectories")
-    return sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
-
-
-def tracking_outputs(dataset):
-    """Every per-frame table of the tracking stage."""
-    root = f"data/{dataset}/tracking"
-    out = []
-    for t in trajectories(dataset):
-        out.append(f"{root}/odometry_{t}.parquet")
-        out += [f"{root}/{m}-{c}-{d}_{t}.parquet" for d in TRK["databases"] for m in TRACKERS
-                for c in TRACK_CAMERAS]
-    return out
-
-
-def tracking_metric_fragments(dataset):
-    return [f"data/{dataset}/metrics/tracking.json"] if trajectories(dataset) else []
-
-
-def trajectory_files(wildcards):
-    root = f"data/{wildcards.dataset}/trajectories/{wildcards.trajectory}"
-    return {"frames": f"{root}/frames.csv", "image_list": f"{root}/images.csv", "rig": f"{root}/rig.yaml",
-            "camera": f"{root}/camera.yaml", "images": f"{root}/images"}
-
-
-def tracking_database_inputs(wildcards):
-    root = f"data/{wildcards.dataset}"
-    inputs = {**trajectory_files(wildcards),
-              "features": f"{root}/tracking/features/{wildcards.trajectory}.parquet",
-              "members": f"{root}/localization/members.parquet", "points": f"{root}/points.parquet",
-              "fitted": f"{root}/poses.parquet", "poses": f"{root}/poses.csv"}
-    if wildcards.database != "full":
-        inputs["landmarks"] = f"{root}/landmarks/{wildcards.database}.parquet"
-        inputs["regions"] = f"{root}/regions/{wildcards.database}.parquet"
-    return inputs
-
-
 wildcard_constraints:
     trajectory=r"[A-Za-z0-9-]+",
     database=r"full|[A-Za-z0-9.+\-]+_k\d+_e\d+",

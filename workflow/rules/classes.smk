@@ -31,8 +31,9 @@ rule classes_match:
 
 rule classes_gather:
     input:
-        blocks=expand("data/{{dataset}}/classes/block_{block}.parquet",
-                      block=range(config["classes"]["blocks"])),
+        blocks=expand(
+            "data/{{dataset}}/classes/block_{block}.parquet", block=range(config["classes"]["blocks"])
+        ),
         features="data/{dataset}/features.parquet",
         poses="data/{dataset}/poses.csv",
         camera="data/{dataset}/camera.yaml",

@@ -42,8 +42,12 @@ def pose_graph_param(wildcards):
     (a preset, grid indices in poses.csv, or pose_graph.snap_spacing set), else the position
     graph's settings, so that they rerun exactly the datasets they shape."""
     poses = Path(f"data/{wildcards.dataset}/poses.csv")
-    gridded = (is_preset(wildcards.dataset) or not poses.is_file() or has_grid_indices(poses)
-               or config["pose_graph"]["snap_spacing"] is not None)
+    gridded = (
+        is_preset(wildcards.dataset)
+        or not poses.is_file()
+        or has_grid_indices(poses)
+        or config["pose_graph"]["snap_spacing"] is not None
+    )
     return position_graph_settings(config["pose_graph"], gridded)
 
 
@@ -67,7 +71,9 @@ REGION_SETTINGS = [
 
 def region_outputs(dataset):
     """Decompositions and landmark databases of every configured setting."""
-    return [f"data/{dataset}/{kind}/{s}.parquet" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
+    return [
+        f"data/{dataset}/{kind}/{s}.parquet" for kind in ("regions", "landmarks") for s in REGION_SETTINGS
+    ]
 
 
 def metric_fragments(dataset):
@@ -76,8 +82,11 @@ def metric_fragments(dataset):
     if is_preset(dataset):
         names.insert(1, "classes_truth")
     names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
-    return ([f"data/{dataset}/metrics/{name}.json" for name in names] + localize_metric_fragments(dataset)
-            + tracking_metric_fragments(dataset))
+    return (
+        [f"data/{dataset}/metrics/{name}.json" for name in names]
+        + localize_metric_fragments(dataset)
+        + tracking_metric_fragments(dataset)
+    )
 
 
 # The report page (report_html): its figure files, wrapped for `snakemake --report`, and inputs.
@@ -97,13 +106,20 @@ REPORT_FIGURES = {  # figure name -> (caption file under workflow/report/, repor
 
 def report_figures():
     """The figure files of rule report_html, each wrapped for Snakemake's report."""
-    figures = [report(f"reports/{{dataset}}/figures/{name}.png", caption=f"../report/{caption}",
-                      category=category)
-               for name, (caption, category) in REPORT_FIGURES.items()]
-    figures += [report(f"reports/{{dataset}}/figures/decomposition_{s}.png",
-                       caption="../report/decomposition.rst", category="5 Region decomposition",
-                       subcategory=s)
-                for s in REGION_SETTINGS]
+    wrap = report  # a line that starts with `report(` reads as the directive to Snakemake's parser
+    figures = [
+        wrap(f"reports/{{dataset}}/figures/{name}.png", caption=f"../report/{caption}", category=category)
+        for name, (caption, category) in REPORT_FIGURES.items()
+    ]
+    figures += [
+        wrap(
+            f"reports/{{dataset}}/figures/decomposition_{s}.png",
+            caption="../report/decomposition.rst",
+            category="5 Region decomposition",
+            subcategory=s,
+        )
+        for s in REGION_SETTINGS
+    ]
     return figures
 
 
@@ -176,8 +192,9 @@ def poses_gather_inputs(wildcards):
 LOC = config["localize"]
 # what shapes an estimate
 LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_time_limit_s", "localizer")}
-LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
-    s for s in REGION_SETTINGS if s in LOC["settings"]]
+LOCALIZED_SETTINGS = (
+    REGION_SETTINGS if LOC["settings"] == "all" else [s for s in REGION_SETTINGS if s in LOC["settings"]]
+)
 
 
 def has_queries(dataset):
@@ -190,8 +207,9 @@ def localization_outputs(dataset):
     if not has_queries(dataset):
         return []
     root = f"data/{dataset}/localization"
-    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
-                                     for m in ("regions", "online", "kcover", "random", "ilp")]
+    methods = ["full", "nearest"] + [
+        f"{m}_{s}" for s in LOCALIZED_SETTINGS for m in ("regions", "online", "kcover", "random", "ilp")
+    ]
     return [f"{root}/{m}.parquet" for m in methods]
 
 
@@ -206,8 +224,11 @@ def localize_metric_fragments(dataset):
 def query_inputs(wildcards):
     """The query set's files: poses.csv only where it exists (a user's may lack the truth)."""
     root = f"data/{wildcards.dataset}/queries"
-    inputs = {"images": f"{root}/images", "query_camera": f"{root}/camera.yaml",
-              "query_features": f"{root}/features.parquet"}
+    inputs = {
+        "images": f"{root}/images",
+        "query_camera": f"{root}/camera.yaml",
+        "query_features": f"{root}/features.parquet",
+    }
     if is_preset(wildcards.dataset) or Path(f"{root}/poses.csv").exists():
         inputs["query_poses"] = f"{root}/poses.csv"
     return inputs
@@ -215,9 +236,13 @@ def query_inputs(wildcards):
 
 def localize_inputs(wildcards):
     root = f"data/{wildcards.dataset}"
-    return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
-            "points": f"{root}/points.parquet", "fitted": f"{root}/poses/ours.parquet",
-            "poses": f"{root}/poses.csv"}
+    return {
+        **query_inputs(wildcards),
+        "members": f"{root}/localization/members.parquet",
+        "points": f"{root}/points.parquet",
+        "fitted": f"{root}/poses/ours.parquet",
+        "poses": f"{root}/poses.csv",
+    }
 
 
 def localize_report_inputs(dataset):
@@ -252,8 +277,12 @@ def tracking_outputs(dataset):
     out = []
     for t in trajectories(dataset):
         out.append(f"{root}/odometry_{t}.parquet")
-        out += [f"{root}/{m}-{c}-{d}_{t}.parquet" for d in TRK["databases"] for m in TRACKERS
-                for c in TRACK_CAMERAS]
+        out += [
+            f"{root}/{m}-{c}-{d}_{t}.parquet"
+            for d in TRK["databases"]
+            for m in TRACKERS
+            for c in TRACK_CAMERAS
+        ]
     return out
 
 
@@ -263,16 +292,25 @@ def tracking_metric_fragments(dataset):
 
 def trajectory_files(wildcards):
     root = f"data/{wildcards.dataset}/trajectories/{wildcards.trajectory}"
-    return {"frames": f"{root}/frames.csv", "image_list": f"{root}/images.csv", "rig": f"{root}/rig.yaml",
-            "camera": f"{root}/camera.yaml", "images": f"{root}/images"}
+    return {
+        "frames": f"{root}/frames.csv",
+        "image_list": f"{root}/images.csv",
+        "rig": f"{root}/rig.yaml",
+        "camera": f"{root}/camera.yaml",
+        "images": f"{root}/images",
+    }
 
 
 def tracking_database_inputs(wildcards):
     root = f"data/{wildcards.dataset}"
-    inputs = {**trajectory_files(wildcards),
-              "features": f"{root}/tracking/features/{wildcards.trajectory}.parquet",
-              "members": f"{root}/localization/members.parquet", "points": f"{root}/points.parquet",
-              "fitted": f"{root}/poses.parquet", "poses": f"{root}/poses.csv"}
+    inputs = {
+        **trajectory_files(wildcards),
+        "features": f"{root}/tracking/features/{wildcards.trajectory}.parquet",
+        "members": f"{root}/localization/members.parquet",
+        "points": f"{root}/points.parquet",
+        "fitted": f"{root}/poses.parquet",
+        "poses": f"{root}/poses.csv",
+    }
     if wildcards.database != "full":
         inputs["landmarks"] = f"{root}/landmarks/{wildcards.database}.parquet"
         inputs["regions"] = f"{root}/regions/{wildcards.database}.parquet"

@@ -3,6 +3,7 @@
 # section. A preset renders its query set; a user's dataset is localized when it brings
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
 
+
 rule render_queries:
     output:
         images=directory("data/{dataset}/queries/images"),

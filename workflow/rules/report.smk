@@ -40,9 +40,14 @@ rule report_sim_html:
         world="reports/sim/world.png",
     output:
         html=report("reports/sim/index.html", caption="../report/sim_index.rst", category="7 Simulator"),
-        figures=[report(f"reports/sim/figures/{name}.png", caption=f"../report/sim_{name}.rst",
-                        category="7 Simulator")
-                 for name in ("regions", "poses_per_region")],
+        figures=[
+            report(
+                f"reports/sim/figures/{name}.png",
+                caption=f"../report/sim_{name}.rst",
+                category="7 Simulator",
+            )
+            for name in ("regions", "poses_per_region")
+        ],
     params:
         benchmarks="data/sim/benchmarks",
     log:

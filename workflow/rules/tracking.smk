@@ -3,6 +3,7 @@
 # database: sigma-MCL, EKF (active, all), the single-frame localizer, each with the rig and with the
 # forward camera alone, and dead reckoning; metrics fragment and report section.
 
+
 wildcard_constraints:
     trajectory=r"[A-Za-z0-9-]+",
     database=r"full|[A-Za-z0-9.+\-]+_k\d+_e\d+",
@@ -52,8 +53,11 @@ rule tracking_database:
     input:
         unpack(tracking_database_inputs),
     output:
-        **{f"{m}_{c}": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.parquet"
-           for m in TRACKERS for c in TRACK_CAMERAS},
+        **{
+            f"{m}_{c}": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.parquet"
+            for m in TRACKERS
+            for c in TRACK_CAMERAS
+        },
     params:
         tracking=TRK,
         localize=LOC,

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter, ScalarFormatter
 
@@ -35,6 +36,24 @@ def png(fig: Figure, dpi: int = 100) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     return buf.getvalue()
+
+
+def floor_map(width_in: float, height_in: float, grid_xy: np.ndarray, size: float, shade: str
+              ) -> tuple[Figure, Axes]:
+    """A map of the floor (x, y in metres) with the database poses as grey dots; (figure, axes)."""
+    fig = new_figure(width_in, height_in)
+    ax = fig.add_subplot()
+    ax.scatter(grid_xy[:, 0], grid_xy[:, 1], s=size, c=shade, label="database poses")
+    return fig, ax
+
+
+def finish_floor_map(ax: Axes, title: str) -> None:
+    """Equal metres on both axes, their labels, the title, and the legend outside on the right."""
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
 
 
 def message(text: str, width_in: float = 6.0, height_in: float = 1.2) -> Figure:

@@ -81,20 +81,14 @@ def failure_map(queries: pa.Table, table: pa.Table, grid_xy: np.ndarray, name: s
     err = np.hypot(ex - tx, ey - ty)
     dyaw = np.abs((eyaw - tyaw + 180) % 360 - 180)
     good = ok & (err <= AIM_THRESHOLD[0]) & (dyaw <= AIM_THRESHOLD[1])
-    fig = fg.new_figure(7.0, 4.2)
-    ax = fig.add_subplot()
-    ax.scatter(grid_xy[:, 0], grid_xy[:, 1], s=4, c="0.8", label="database poses")
+    fig, ax = fg.floor_map(7.0, 4.2, grid_xy, size=4, shade="0.8")
     for sel, colour, label in ((proto & good, "C2", "localized"), (proto & ok & ~good, "C1", "wrong pose"),
                                (proto & ~ok, "C3", "no pose")):
         ax.scatter(tx[sel], ty[sel], s=16, c=colour, label=f"{label} ({int(sel.sum())})")
     wrong = proto & ok & ~good
     for i in np.flatnonzero(wrong):
         ax.plot([tx[i], ex[i]], [ty[i], ey[i]], c="C1", lw=0.5, alpha=0.6)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"{name}, {protocol} queries")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    fg.finish_floor_map(ax, f"{name}, {protocol} queries")
     return fg.png(fig)
 
 

@@ -72,9 +72,7 @@ def path_figure(tables: dict[str, pa.Table], trajectory: str, grid_xy: np.ndarra
     names = [n for n in _shown(tables, trajectory) if n.startswith(("mcl", "ekf", "odometry"))]
     if not names:
         return fg.png(fg.message("no tracking"))
-    fig = fg.new_figure(8.0, 4.6)
-    ax = fig.add_subplot()
-    ax.scatter(grid_xy[:, 0], grid_xy[:, 1], s=3, c="0.85", label="database poses")
+    fig, ax = fg.floor_map(8.0, 4.6, grid_xy, size=3, shade="0.85")
     t0 = tables[names[0]]
     tx, ty = np.asarray(t0.column("true_x")), np.asarray(t0.column("true_y"))
     after = np.asarray(t0.column("after_kidnap"))
@@ -88,11 +86,7 @@ def path_figure(tables: dict[str, pa.Table], trajectory: str, grid_xy: np.ndarra
         k = int(np.argmax(after))
         ax.annotate("kidnapped", (tx[k], ty[k]), xytext=(tx[k - 1], ty[k - 1]),
                     arrowprops={"arrowstyle": "->", "color": "C3"}, color="C3", fontsize=8)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title(f"trajectory {trajectory} on the floor: true and estimated paths")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    fg.finish_floor_map(ax, f"trajectory {trajectory} on the floor: true and estimated paths")
     return fg.png(fig)
 
 

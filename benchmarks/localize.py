@@ -15,7 +15,6 @@ prior; the table gives the median and p95 query time (ms) and the ratio to the r
 from __future__ import annotations
 
 import argparse
-import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -31,6 +30,8 @@ from landmarkdb.localize import (LandmarkDatabase, LocalizeParams, Regions, full
                                  localize_regions, region_database)
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.localize.tables import camera_height, read_query_features
+
+from _reference import report
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference" / "localize.json"
@@ -113,17 +114,7 @@ def main() -> None:
     args = ap.parse_args()
     result = run(Path(args.data), args.setting, args.queries, [int(s) for s in args.scales.split(",")],
                  args.max_descriptors)
-    ref = json.loads(REFERENCE.read_text()) if REFERENCE.is_file() else {}
-    print(f"{'measure':32s} {'this run':>12s} {'reference':>12s} {'ratio':>7s}")
-    for key, val in result.items():
-        if isinstance(val, float) and key in ref and ref[key]:
-            print(f"{key:32s} {val:12.2f} {ref[key]:12.2f} {val / ref[key]:7.2f}")
-        else:
-            shown = f"{val:12.2f}" if isinstance(val, float) else f"{val!s:>12s}"
-            print(f"{key:32s} {shown} {ref.get(key, '-')!s:>12s}")
-    if args.save:
-        REFERENCE.write_text(json.dumps(result, indent=1) + "\n")
-        print(f"saved {REFERENCE}")
+    report(result, REFERENCE, args.save)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,6 @@ their ratio. ``--save`` stores this run as the new reference.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from pathlib import Path
 
@@ -28,6 +27,8 @@ from landmarkdb.render.raycast import TexturePyramids, render_image
 from landmarkdb.render.room import build_room
 from landmarkdb.render.synthesize import expose
 from landmarkdb.render.textures import all_textures
+
+from _reference import report
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "benchmarks" / "reference" / "render_features.json"
@@ -77,17 +78,7 @@ def main() -> None:
     ap.add_argument("--save", action="store_true", help="store this run as the reference")
     args = ap.parse_args()
     result = run(args.images, args.preset)
-    ref = json.loads(REFERENCE.read_text()) if REFERENCE.is_file() else {}
-    print(f"{'measure':28s} {'this run':>10s} {'reference':>10s} {'ratio':>7s}")
-    for key, val in result.items():
-        if isinstance(val, float) and key in ref:
-            print(f"{key:28s} {val:10.2f} {ref[key]:10.2f} {val / ref[key]:7.2f}")
-        else:
-            shown = f"{val:10.2f}" if isinstance(val, float) else f"{val!s:>10s}"
-            print(f"{key:28s} {shown} {ref.get(key, '-')!s:>10s}")
-    if args.save:
-        REFERENCE.write_text(json.dumps(result, indent=1) + "\n")
-        print(f"saved {REFERENCE}")
+    report(result, REFERENCE, args.save)
 
 
 if __name__ == "__main__":

@@ -22,12 +22,11 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
-import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import yaml
 
 from landmarkdb.dataset import read_camera, read_poses
-from landmarkdb.landmarks import LANDMARKS_SCHEMA, observations
+from landmarkdb.landmarks import LANDMARKS_SCHEMA, member_rows, observations
 from landmarkdb.localize import (LocalizeParams, Query, full_database, image_poses, k_cover,
                                  localize_full, localize_regions, nearest_pose, random_subset,
                                  region_database, subset, summarization_ilp, visibility_rows)
@@ -109,7 +108,7 @@ def main() -> None:
     all_pose = np.unique(np.asarray(poses.column("pose")))
     held = all_pose[:: args.every]
     obs = observations(classes, features)
-    f_rows = _member_rows(classes, features)
+    f_rows = member_rows(classes, features)[2]
     obs = obs.append_column("size", features.column("size").take(pa.array(f_rows)))
     keep = ~np.isin(np.asarray(obs.column("pose")), held)
     obs = obs.filter(pa.array(keep))
@@ -168,19 +167,6 @@ def _prior_regions(regions: pa.Table, poses: np.ndarray) -> list[int]:
         hit = reg[pose == p]
         out.append(int(np.searchsorted(ids, hit.min())) if len(hit) else -1)
     return out
-
-
-def _member_rows(classes: pa.Table, features: pa.Table) -> np.ndarray:
-    """Rows of features of the observations' members, in ``observations`` order."""
-    kept = classes.filter(pc.is_valid(classes.column("class")))
-    f_image = features.column("image").to_numpy(zero_copy_only=False)
-    uniq, first = np.unique(f_image, return_index=True)
-    start = dict(zip(uniq.tolist(), first.tolist()))
-    image = kept.column("image").to_pylist()
-    rows = np.array([start[i] for i in image], np.int64) + np.asarray(kept.column("keypoint"), np.int64)
-    order = np.lexsort((np.asarray(kept.column("keypoint")), np.array(image, dtype=object).astype(str),
-                        np.asarray(kept.column("class"))))
-    return rows[order]
 
 
 if __name__ == "__main__":

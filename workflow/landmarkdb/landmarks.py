@@ -39,8 +39,9 @@ LANDMARKS_SCHEMA = pa.schema([
 _POSE_COLS = LANDMARKS_SCHEMA.names[8:15]
 
 
-def observations(classes: pa.Table, features: pa.Table) -> pa.Table:
-    """Retained class members with their keypoints: image, pose, class, x, y, descriptor.
+def member_rows(classes: pa.Table, features: pa.Table) -> tuple[pa.Table, np.ndarray, np.ndarray]:
+    """The retained class members, their order by (class, image, keypoint), and their rows of
+    ``features`` in that order.
 
     Features hold keypoints 0..n-1 of each image in consecutive rows, so a member's row is the
     first row of its image plus its keypoint index.
@@ -53,7 +54,13 @@ def observations(classes: pa.Table, features: pa.Table) -> pa.Table:
     rows = np.array([start[i] for i in image], np.int64) + np.asarray(kept.column("keypoint"), np.int64)
     order = np.lexsort((np.asarray(kept.column("keypoint")), np.array(image, dtype=object).astype(str),
                         np.asarray(kept.column("class"))))
-    rows = rows[order]
+    return kept, order, rows[order]
+
+
+def observations(classes: pa.Table, features: pa.Table) -> pa.Table:
+    """Retained class members with their keypoints: image, pose, class, x, y, descriptor."""
+    kept, order, rows = member_rows(classes, features)
+    image = kept.column("image").to_pylist()
     return pa.table({
         "image": pa.array(np.array(image, dtype=object)[order].tolist(), pa.string()),
         "pose": kept.column("pose").take(order),

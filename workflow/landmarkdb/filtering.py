@@ -23,10 +23,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 import scipy.sparse as sp
 from scipy import ndimage
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
+
+# filter_stats.parquet: per class its visibility area's size, components and holes before and
+# after filtering, whether it is kept, and else why not
+_COUNTS = ("area_before", "components_before", "holes_before", "area_after", "components_after",
+           "holes_after")
+FILTER_STATS_SCHEMA = pa.schema([("class", pa.int32()), *[(c, pa.int32()) for c in _COUNTS],
+                                 ("kept", pa.bool_()), ("reason", pa.string())])
 
 _EIGHT = np.ones((3, 3), bool)
 _FOUR = ndimage.generate_binary_structure(2, 1)
@@ -308,3 +316,13 @@ def nothing_left_message(reason: np.ndarray, area_before: np.ndarray, params: Fi
     main = max(worst, key=worst.get)
     done = ", ".join(f"{n} {r}" for r, n in worst.items())
     return f"filtering kept no class of {len(reason)} ({done}); {hints.get(main, '')}"
+
+
+def stats_table(res: dict) -> pa.Table:
+    """filter_stats.parquet from a result of :func:`filter_visibility` or :func:`filter_visibility_graph`."""
+    return pa.table({
+        "class": res["stats_class"].astype(np.int32),
+        **{k: res[k].astype(np.int32) for k in _COUNTS},
+        "kept": pa.array(res["reason"] == ""),
+        "reason": pa.array([r or None for r in res["reason"]], pa.string()),
+    }, schema=FILTER_STATS_SCHEMA)

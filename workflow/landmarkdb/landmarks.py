@@ -16,7 +16,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
-from .features import DESCRIPTOR_SIZE, descriptors
+from .features import DESCRIPTOR_SIZE, FEATURES_SCHEMA, descriptors
 
 LANDMARKS_SCHEMA = pa.schema([
     ("region", pa.int32()),
@@ -37,6 +37,12 @@ LANDMARKS_SCHEMA = pa.schema([
     ("pose_unregistered_reason", pa.string()),
 ])
 _POSE_COLS = LANDMARKS_SCHEMA.names[8:15]
+
+
+# localization/members.parquet (:func:`observations`): retained class members with their keypoints
+OBSERVATIONS_SCHEMA = pa.schema([("image", pa.string()), ("pose", pa.int32()), ("class", pa.int32()),
+                                 FEATURES_SCHEMA.field("x"), FEATURES_SCHEMA.field("y"),
+                                 FEATURES_SCHEMA.field("descriptor")])
 
 
 def member_rows(classes: pa.Table, features: pa.Table) -> tuple[pa.Table, np.ndarray, np.ndarray]:

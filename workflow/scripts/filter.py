@@ -10,7 +10,7 @@ from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.filtering import (FilterParams, filter_visibility, filter_visibility_graph,
-                                  nothing_left_message)
+                                  nothing_left_message, stats_table)
 from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
 from landmarkdb.logs import log
 
@@ -32,16 +32,9 @@ def main(snakemake):
     inputs = {"visibility": inp.visibility, "poses": inp.poses}
     prov = {**snakemake.params.filter, "snap_spacing": snakemake.params.snap, **graph_provenance(graph)}
     table = pa.table({"pose": poses["pose"][res["pose_index"]].astype(np.int32),
-                      "class": res["class"].astype(np.int32)})
+                      "class": res["class"].astype(np.int32)}, schema=VISIBILITY_SCHEMA)
     write_parquet(table, out.visibility, stage="filter", params=prov, inputs=inputs)
-    stats = pa.table({
-        "class": res["stats_class"].astype(np.int32),
-        **{k: res[k].astype(np.int32) for k in ("area_before", "components_before", "holes_before",
-                                                 "area_after", "components_after", "holes_after")},
-        "kept": pa.array(res["reason"] == ""),
-        "reason": pa.array([r or None for r in res["reason"]], pa.string()),
-    })
-    write_parquet(stats, out.stats, stage="filter", params=prov, inputs=inputs)
+    write_parquet(stats_table(res), out.stats, stage="filter", params=prov, inputs=inputs)
     kept = res["reason"] == ""
     area = res["area_after"][kept]
     reasons, counts = np.unique(res["reason"][~kept], return_counts=True)

@@ -7,8 +7,10 @@ import pyarrow as pa
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.dataset import read_poses
+from landmarkdb.filtering import FILTER_STATS_SCHEMA
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.logs import log
+from landmarkdb.poses.tables import POSES_SCHEMA
 from landmarkdb.report import ReportData, build_report
 from landmarkdb.report.inputs import read_benchmarks, read_json
 
@@ -30,8 +32,8 @@ def main(snakemake):
         metrics=read_json(inp.metrics),
         poses=read_poses(inp.poses, snakemake.params.snap),
         features=read_parquet(inp.features, ["image"]),
-        fitted=read_parquet(inp.fitted),
-        filter_stats=read_parquet(inp.filter_stats),
+        fitted=read_parquet(inp.fitted, POSES_SCHEMA.names, POSES_SCHEMA),
+        filter_stats=read_parquet(inp.filter_stats, FILTER_STATS_SCHEMA.names, FILTER_STATS_SCHEMA),
         visibility=read_parquet(inp.visibility, ["pose", "class"]),
         visibility_filtered=read_parquet(inp.filtered, ["pose", "class"]),
         regions={Path(p).stem: read_parquet(p) for p in inp.regions},

@@ -19,6 +19,20 @@ QUAT_BA = ["qw_b_from_a", "qx_b_from_a", "qy_b_from_a", "qz_b_from_a"]
 T_BA = ["tx_b_from_a", "ty_b_from_a", "tz_b_from_a"]
 MODELS = ("essential", "homography")  # indexed by motion.ESSENTIAL, motion.HOMOGRAPHY
 
+# pairs.parquet: one row per motion hypothesis of a candidate pair, with its matches and inliers
+PAIRS_SCHEMA = pa.schema(
+    [("pair", pa.int32()), ("model", pa.string()), ("image_a", pa.string()), ("image_b", pa.string()),
+     ("pose_a", pa.int32()), ("pose_b", pa.int32()), ("matches", pa.int32()), ("inliers", pa.int32()),
+     ("inlier_ratio", pa.float64()), ("rms_sampson_px", pa.float64()), ("weight", pa.float64())]
+    + [(c, pa.float64()) for c in QUAT_BA + T_BA]
+    + [("keypoint_a", pa.list_(pa.int32())), ("keypoint_b", pa.list_(pa.int32())),
+       ("inlier", pa.list_(pa.bool_()))])
+# poses.parquet (and poses/<method>.parquet): one row per image and method, null where unregistered
+POSES_SCHEMA = pa.schema(
+    [("image", pa.string()), ("method", pa.string())]
+    + [(c, pa.float64()) for c in QUAT_CFW + CENTRE]
+    + [("registered", pa.bool_()), ("unregistered_reason", pa.string())])
+
 
 def image_index(column: pa.ChunkedArray | pa.Array, names: list[str], source: str) -> np.ndarray:
     """Index in ``names`` of every value of an image-name column; InputError for unknown names."""
@@ -102,7 +116,7 @@ def pairs_table(names: list[str], pose_ids: np.ndarray, corr: Correspondences,
     cols["keypoint_a"] = pa.ListArray.from_arrays(offsets, pa.array(corr.keypoint_a[rows]))
     cols["keypoint_b"] = pa.ListArray.from_arrays(offsets, pa.array(corr.keypoint_b[rows]))
     cols["inlier"] = pa.ListArray.from_arrays(offsets, pa.array(est.inlier[rows]))
-    return pa.table(cols)
+    return pa.table(cols, schema=PAIRS_SCHEMA)
 
 
 def read_pairs(table: pa.Table, names: list[str], source: str) -> dict[str, np.ndarray | list]:
@@ -163,7 +177,7 @@ def poses_table(method: str, names: list[str], q_cam_from_world: np.ndarray,
     cols["registered"] = pa.array(registered)
     cols["unregistered_reason"] = pa.array([None if r else x for r, x in
                                             zip(registered.tolist(), list(reason))], pa.string())
-    return pa.table(cols)
+    return pa.table(cols, schema=POSES_SCHEMA)
 
 
 def read_reason(table: pa.Table, names: list[str], source: str) -> np.ndarray | None:

@@ -14,6 +14,7 @@ from scipy.spatial import cKDTree
 
 from ..decomposition import k_coverable
 from ..dataset import unique_poses
+from ..poses.tables import CENTRE, QUAT_CFW
 from ..regions import visibility_world
 from . import figures as fg
 from . import html as h
@@ -169,9 +170,8 @@ def _method_arrays(data: ReportData, method: str) -> tuple[np.ndarray, np.ndarra
     have = order >= 0
     take = np.where(have, order, 0)
     col = lambda name: np.asarray(t.column(name).to_numpy(), float)[take]  # noqa: E731
-    centres = np.c_[col("center_x"), col("center_y"), col("center_z")]
-    quats = np.c_[col("qw_cam_from_world"), col("qx_cam_from_world"), col("qy_cam_from_world"),
-                  col("qz_cam_from_world")]
+    centres = np.column_stack([col(c) for c in CENTRE])  # the columns of poses.tables.POSES_SCHEMA
+    quats = np.column_stack([col(c) for c in QUAT_CFW])
     registered = np.asarray(t.column("registered").fill_null(False).to_numpy(), bool)[take] & have
     registered &= np.isfinite(centres).all(axis=1) & np.isfinite(quats).all(axis=1)
     return centres, quats, registered

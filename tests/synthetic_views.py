@@ -12,7 +12,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from landmarkdb import quaternion as quat
-from landmarkdb.poses.fit import level_world_from_cam
+from landmarkdb.camera import level_world_from_cam
 
 
 @dataclass

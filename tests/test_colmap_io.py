@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from landmarkdb.render.capture import world_from_cam
+from landmarkdb.camera import world_from_cam
 from landmarkdb.colmap_io import (export_model, floor_basis, grid_angle, import_model, main,
                                   pinhole_camera)
 from landmarkdb.dataset import read_camera, read_poses

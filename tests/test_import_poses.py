@@ -15,7 +15,7 @@ from PIL import Image
 from scipy.spatial.transform import Rotation
 
 from conftest import ROOT, copy_workflow, snakemake
-from landmarkdb.render.capture import world_from_cam
+from landmarkdb.camera import world_from_cam
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.errors import InputError
 from landmarkdb.import_poses import import_capture, main

@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from landmarkdb.camera import Camera
-from landmarkdb.render.capture import world_from_cam
+from landmarkdb.camera import Camera, world_from_cam
 from landmarkdb.localize.points import PointParams, triangulate
 
 CAMERA = Camera.from_hfov(640, 480, 60.0)

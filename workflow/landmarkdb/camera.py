@@ -1,4 +1,9 @@
-"""Pinhole camera intrinsics (OpenCV pixel convention: the top-left pixel's centre is (0, 0))."""
+"""Pinhole camera intrinsics (OpenCV pixel convention: the top-left pixel's centre is (0, 0)), and
+the project's one level-camera convention.
+
+World frame: x, y on the floor, z up. Camera frame of OpenCV: x right, y down, z forward. A level
+camera with heading yaw (degrees, counter-clockwise from +x) looks along (cos yaw, sin yaw, 0).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +11,10 @@ import math
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.spatial.transform import Rotation
+
+# camera axes at yaw 0 in the world: x_cam -> -y, y_cam -> -z, z_cam (forward) -> +x
+_BASE = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 
 
 @dataclass(frozen=True)
@@ -36,3 +45,20 @@ class Camera:
         """Pixel coordinates (N, 2) of camera-frame points (N, 3) with z > 0."""
         p = np.asarray(points_cam, dtype=np.float64)
         return np.c_[self.fx * p[:, 0] / p[:, 2] + self.cx, self.fy * p[:, 1] / p[:, 2] + self.cy]
+
+
+def world_from_cam(yaw_deg: float, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> np.ndarray:
+    """R_world_from_cam of a camera with heading ``yaw`` (deg, from +x towards +y), pitch and roll."""
+    yaw = Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix()
+    tilt = Rotation.from_euler("xz", [pitch_deg, roll_deg], degrees=True).as_matrix()
+    return yaw @ _BASE @ tilt
+
+
+def level_world_from_cam(yaw_deg: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) world_from_cam of level OpenCV cameras (x right, y down, z forward) at yaw
+    (degrees from +x towards +y) in a z-up world: :func:`world_from_cam` vectorised, pitch and
+    roll zero."""
+    y = np.radians(np.asarray(yaw_deg, dtype=np.float64))
+    c, s, z = np.cos(y), np.sin(y), np.zeros_like(y)
+    right, down, forward = np.c_[s, -c, z], np.c_[z, z, z - 1.0], np.c_[c, s, z]
+    return np.stack([right, down, forward], axis=-1)

@@ -35,8 +35,7 @@ import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
 from .artifacts import write_parquet, write_text
-from .camera import Camera
-from .render.capture import world_from_cam
+from .camera import Camera, world_from_cam
 from .dataset import POSES_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
 from .errors import InputError
 from .pose_graph import PositionGraph

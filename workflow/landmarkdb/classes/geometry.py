@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..camera import Camera
+from ..camera import Camera, level_world_from_cam
 from .equivalence import INCONSISTENT, Classes
 
 
@@ -39,10 +39,8 @@ def nominal_rays(camera: Camera, u: np.ndarray, v: np.ndarray, yaw_deg: np.ndarr
                  ) -> tuple[np.ndarray, np.ndarray]:
     """Unit world-frame viewing rays of pixels (u, v) of level cameras with heading yaw_deg
     (from +x towards +y), and each camera's unit forward axis. World: x, y floor, z up."""
-    yaw = np.radians(np.asarray(yaw_deg, dtype=np.float64))
-    zero = np.zeros_like(yaw)
-    forward = np.c_[np.cos(yaw), np.sin(yaw), zero]
-    right = np.c_[np.sin(yaw), -np.cos(yaw), zero]  # image x axis
+    R = level_world_from_cam(yaw_deg)
+    right, forward = R[:, :, 0], R[:, :, 2]  # image x axis, optical axis
     up = np.array([0.0, 0.0, 1.0])  # minus image y axis
     rays = (forward + ((np.asarray(u, np.float64) - camera.cx) / camera.fx)[:, None] * right
             + ((camera.cy - np.asarray(v, np.float64)) / camera.fy)[:, None] * up)

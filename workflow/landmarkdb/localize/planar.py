@@ -39,8 +39,7 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 from skimage.measure import ransac
 
-from ..camera import Camera
-from ..render.capture import world_from_cam
+from ..camera import Camera, world_from_cam
 from .pnp import PoseResult
 
 _LEVEL = world_from_cam(0.0)

@@ -15,8 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pycolmap
 
-from ..camera import Camera
-from ..render.capture import world_from_cam
+from ..camera import Camera, world_from_cam
 from ..poses.colmap import colmap_camera
 
 _PIXEL_SHIFT = 0.5

@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import quaternion as quat
+from ..camera import level_world_from_cam
 from ..alignment import (align_horizontal, levelling_rotation, plane_tilt_deg, tilt_deg,
                         transform_poses)
 from .rotation_fit import fit_rotations
@@ -60,15 +61,6 @@ class PoseFit:
     registered: np.ndarray
     reason: np.ndarray
     diagnostics: dict
-
-
-def level_world_from_cam(yaw_deg: np.ndarray) -> np.ndarray:
-    """(n, 3, 3) world_from_cam of level OpenCV cameras (x right, y down, z forward) at yaw
-    (degrees from +x towards +y) in a z-up world."""
-    y = np.radians(np.asarray(yaw_deg, dtype=np.float64))
-    c, s, z = np.cos(y), np.sin(y), np.zeros_like(y)
-    right, down, forward = np.c_[s, -c, z], np.c_[z, z, z - 1.0], np.c_[c, s, z]
-    return np.stack([right, down, forward], axis=-1)
 
 
 def heading_prior_pairs(pose_of_image: np.ndarray, yaw_deg: np.ndarray

@@ -10,21 +10,13 @@ import numpy as np
 import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
+from ..camera import world_from_cam
 from ..dataset import POSES_SCHEMA
 
-# camera axes at yaw 0 in the world: x_cam -> -y, y_cam -> -z, z_cam (forward) -> +x
-_BASE = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
 CAMERA_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
                   "center_z", "yaw_deg", "pitch_deg", "roll_deg", "gain")
 CAMERAS_SCHEMA = pa.schema([("image", pa.string()), ("pose", pa.int32())]
                            + [(c, pa.float64()) for c in CAMERA_COLUMNS[2:]])
-
-
-def world_from_cam(yaw_deg: float, pitch_deg: float = 0.0, roll_deg: float = 0.0) -> np.ndarray:
-    """R_world_from_cam of a camera with heading ``yaw`` (deg, from +x towards +y), pitch and roll."""
-    yaw = Rotation.from_euler("z", yaw_deg, degrees=True).as_matrix()
-    tilt = Rotation.from_euler("xz", [pitch_deg, roll_deg], degrees=True).as_matrix()
-    return yaw @ _BASE @ tilt
 
 
 def plan(preset: dict) -> tuple[pa.Table, pa.Table]:

@@ -14,8 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..camera import Camera
-from ..render.capture import world_from_cam
+from ..camera import Camera, world_from_cam
 
 # R_world_from_cam of a level camera with yaw 0: its forward axis is the robot frame's +x
 _BASE = world_from_cam(0.0)

@@ -11,6 +11,7 @@ from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.filtering import (FilterParams, filter_visibility, filter_visibility_graph,
                                   nothing_left_message, stats_table)
+from landmarkdb.thesis import LAB_FILTERING
 from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
 from landmarkdb.logs import log
 
@@ -46,8 +47,7 @@ def main(snakemake):
         "region_poses_median_before": float(np.median(res["area_before"])) if len(kept) else None,
         "region_poses_mean": float(area.mean()) if len(area) else None,
         "region_poses_median": float(np.median(area)) if len(area) else None,
-        "thesis": {"classes_before": 897, "classes_after": 554, "region_poses_mean": 33,
-                   "region_poses_median": 23},
+        "thesis": dict(LAB_FILTERING),
     }}
     log.info("filtering: %d -> %d classes; dropped %s; area mean %s, median %s poses",
              len(kept), kept.sum(), metrics["filtering"]["dropped"], metrics["filtering"]["region_poses_mean"],

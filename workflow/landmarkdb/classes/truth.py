@@ -38,8 +38,8 @@ from ..camera import Camera
 from .equivalence import sorted_unique, unique_pairs
 from ..render.raycast import raycast
 from ..render.scene import Scene
+from ..thesis import MIN_POSES as THESIS_MIN_POSES
 
-THESIS_MIN_POSES = 16  # the thesis counts classes seen from at least 16 poses (897 on its data)
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ from scipy.spatial import cKDTree
 from ..decomposition import k_coverable
 from ..dataset import unique_poses
 from ..poses.tables import CENTRE, QUAT_CFW
+from ..thesis import LAB_REGIONS as THESIS_REGIONS
 from ..regions import visibility_world
 from . import figures as fg
 from . import html as h
@@ -22,7 +23,6 @@ from .data import ReportData, keypoints_per_image, parse_setting, region_poses, 
 from .maps import decomposition_map, visibility_thumbnails
 
 Figures = dict[str, bytes]
-THESIS_REGIONS = {("B.2", 4, 0): 7, ("B.2", 4, 1): 9}  # [D0] §8.3.2, the 6 m x 3 m lab (SPEC §5.5)
 
 
 def _grid_spacing(xy: np.ndarray) -> float:

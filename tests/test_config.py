@@ -10,13 +10,14 @@ from pathlib import Path
 import pytest
 
 from landmarkdb.config import ConfigError, validate_config
+from landmarkdb.render.presets import preset_problems
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 
 
 def test_shipped_config_is_valid(config):
-    validate_config(config, SCHEMA)
+    validate_config(config, SCHEMA, checks=[preset_problems])
 
 
 @pytest.mark.parametrize("path,value,needle", [
@@ -49,7 +50,7 @@ def test_preset_geometry_is_checked(config):
     bad["render"]["presets"]["room"]["grid"]["origin"] = [-1.0, 1.6]
     bad["render"]["presets"]["room"]["obstacles"].append([3.0, 2.0, 3.5, 2.5, 1.0])
     with pytest.raises(ConfigError) as info:
-        validate_config(bad, SCHEMA)
+        validate_config(bad, SCHEMA, checks=[preset_problems])
     msg = str(info.value)
     assert "render.presets.room.grid: poses span" in msg
     assert "render.presets.room.obstacles[2]: box overlaps the pose grid" in msg

@@ -7,10 +7,11 @@ from snakemake.utils import validate
 from landmarkdb.config import validate_config
 from landmarkdb.dataset import has_grid_indices
 from landmarkdb.pose_graph import position_graph_settings
+from landmarkdb.render.presets import preset_problems
 
 # Our check first: it names every offending key in one line each (and checks preset geometry);
 # snakemake's validate then applies the same schema as the workflow's formal contract.
-validate_config(config, workflow.source_path("../schemas/config.schema.yaml"))
+validate_config(config, workflow.source_path("../schemas/config.schema.yaml"), checks=[preset_problems])
 validate(config, "../schemas/config.schema.yaml")
 
 DATASET = config["dataset"]

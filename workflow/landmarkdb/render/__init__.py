@@ -2,6 +2,7 @@
 
 ``scene`` describes a room of axis-aligned textured rectangles, ``room`` builds the preset's
 room, ``textures`` its procedural textures, ``capture`` the capture plan and true cameras,
-``raycast`` the exact ray caster (images and pixel -> surface point), and ``synthesize`` writes
+``raycast`` the exact ray caster (images and pixel -> surface point), ``presets`` the presets' checks
+beyond the config schema, and ``synthesize`` writes
 the preset in the dataset format.
 """

@@ -2,7 +2,6 @@
 
 ``scene`` describes a room of axis-aligned textured rectangles, ``room`` builds the preset's
 room, ``textures`` its procedural textures, ``capture`` the capture plan and true cameras,
-``raycast`` the exact ray caster (images and pixel -> surface point), ``presets`` the presets' checks
-beyond the config schema, and ``synthesize`` writes
-the preset in the dataset format.
+``raycast`` the exact ray caster (images and pixel -> surface point), ``presets`` checks the
+presets beyond the config schema, and ``synthesize`` writes the preset in the dataset format.
 """

@@ -36,12 +36,11 @@ import yaml
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.poses.colmap import map_database, metric_poses, write_database
 from landmarkdb.dataset import read_camera, read_poses, unique_poses
-from landmarkdb.poses.image_matching import match_radius_m, pair_correspondences
-from landmarkdb.poses.motion import estimate_pairs
 from landmarkdb.poses.fit import fit_poses
 from landmarkdb.poses.metrics import compare
+from landmarkdb.poses.pairs import PairParams, compute_pairs
 from landmarkdb.poses.refine import RefineParams, refine_poses
-from landmarkdb.poses.tables import class_rows, keypoint_descriptors, keypoint_xy, read_truth
+from landmarkdb.poses.tables import keypoint_xy, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -62,9 +61,7 @@ def main() -> None:
     features = read_parquet(data / "features.parquet",
                             ["image", "keypoint", "x", "y", "descriptor"])
     xy = keypoint_xy(features, names, "features.parquet")
-    descriptors = keypoint_descriptors(features, names, "features.parquet")
     classes = read_parquet(data / "classes.parquet", ["image", "keypoint", "class"])
-    img, kp, cls = class_rows(classes, names, "classes.parquet")
     truth = None
     if (data / "gt" / "cameras.parquet").exists():
         truth = read_truth(read_parquet(data / "gt" / "cameras.parquet"), names, "gt")
@@ -72,19 +69,9 @@ def main() -> None:
     rows, times = {}, {}
 
     load_before = os.getloadavg()
-    start = time.perf_counter()
-    corr = pair_correspondences(
-        img, kp, cls, descriptors, pose_index,
-        np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y"))],
-        np.asarray(poses.column("yaw_deg")), min_correspondences=p["min_correspondences"],
-        max_partners=p["max_partners"], radius_m=match_radius_m(p["match_radius"], poses),
-        max_yaw_deg=p["match_max_yaw_deg"], ratio=p["match_ratio"], threads=args.threads)
-    times["ours_matching"] = time.perf_counter() - start
-    est = estimate_pairs(corr, xy, camera.K, method=p["method"], threshold_px=p["threshold_px"],
-                         confidence=p["confidence"], max_iters=p["max_iterations"],
-                         sigma0_px=p["sigma0_px"], homography_ratio=p["homography_ratio"],
-                         threads=args.threads)
-    times["ours_pairs"] = time.perf_counter() - start
+    pairs = compute_pairs(poses, camera, features, classes, PairParams(**p), args.threads)
+    corr, est = pairs.corr, pairs.est
+    times["ours_matching"], times["ours_pairs"] = pairs.matching_seconds, pairs.seconds
     rotation = dict(cfg["rotation"])
     heading = rotation.pop("heading_sigma_deg")
     hyp = est.hypotheses(corr)

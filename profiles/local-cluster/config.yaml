@@ -1,5 +1,5 @@
 # Run every job as a separate, detached process through snakemake-executor-plugin-cluster-generic,
-# as a batch scheduler would (tests/test_cluster.py runs room-tiny this way). Use it as the model
+# as a batch scheduler would (tests/workflow/test_cluster.py runs room-tiny this way). Use it as the model
 # of a profile for a scheduler without an executor plugin of its own: replace the three scripts
 # with its submit, status and cancel commands (e.g. qsub / qstat / qdel).
 executor: cluster-generic

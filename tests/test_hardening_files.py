@@ -35,7 +35,7 @@ from landmarkdb.artifacts import (
     write_text,
 )
 from landmarkdb.errors import InputError
-from landmarkdb.metrics import merge_fragments
+from landmarkdb.report.metrics import merge_fragments
 from landmarkdb.tracking.recording import read_recording
 
 

@@ -3,49 +3,6 @@
 # section. A preset renders its query set; a user's dataset is localized when it brings
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).
 
-LOC = config["localize"]
-LOCALIZER = {k: LOC[k] for k in ("descriptors", "seed", "ilp_node_limit", "localizer")}  # what shapes an estimate
-LOCALIZED_SETTINGS = REGION_SETTINGS if LOC["settings"] == "all" else [
-    s for s in REGION_SETTINGS if s in LOC["settings"]]
-
-
-def has_queries(dataset):
-    """A preset, or a user's dataset with a queries/images folder."""
-    return is_preset(dataset) or Path(f"data/{dataset}/queries/images").is_dir()
-
-
-def localization_outputs(dataset):
-    """Every per-query table of the localize stage (none without queries)."""
-    if not has_queries(dataset):
-        return []
-    root = f"data/{dataset}/localization"
-    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS
-                                     for m in ("regions", "online", "kcover", "random", "ilp")]
-    return [f"{root}/{m}.parquet" for m in methods]
-
-
-def localization_seconds(dataset):
-    """The timing sidecars of those tables (per-query seconds: no part of the Parquet bytes)."""
-    return [t.replace(".parquet", ".seconds.json") for t in localization_outputs(dataset)]
-
-
-def localize_metric_fragments(dataset):
-    """The localize stage's metrics fragments (merged into metrics.json by rule metrics)."""
-    root = f"data/{dataset}/metrics"
-    names = ["points"] + (["points_truth"] if is_preset(dataset) else [])
-    names += ["localization"] if has_queries(dataset) else []
-    return [f"{root}/{n}.json" for n in names]
-
-
-def query_inputs(wildcards):
-    """The query set's files: poses.csv only where it exists (a user's may lack the truth)."""
-    root = f"data/{wildcards.dataset}/queries"
-    inputs = {"images": f"{root}/images", "query_camera": f"{root}/camera.yaml",
-              "query_features": f"{root}/features.parquet"}
-    if is_preset(wildcards.dataset) or Path(f"{root}/poses.csv").exists():
-        inputs["query_poses"] = f"{root}/poses.csv"
-    return inputs
-
 
 rule render_queries:
     output:
@@ -145,13 +102,6 @@ rule localize_members:
         "../scripts/localize_members.py"
 
 
-def localize_inputs(wildcards):
-    root = f"data/{wildcards.dataset}"
-    return {**query_inputs(wildcards), "members": f"{root}/localization/members.parquet",
-            "points": f"{root}/points.parquet", "fitted": f"{root}/poses/ours.parquet",
-            "poses": f"{root}/poses.csv"}
-
-
 rule localize_full:
     input:
         unpack(localize_inputs),
@@ -180,13 +130,15 @@ rule localize_setting:
         unpack(localize_inputs),
         regions="data/{dataset}/regions/{setting}.parquet",
     output:
+        **{
+            f"{m}_seconds": f"data/{{dataset}}/localization/{m}_{{setting}}.seconds.json"
+            for m in ("regions", "online", "kcover", "random", "ilp")
+        },
         regions="data/{dataset}/localization/regions_{setting}.parquet",
         online="data/{dataset}/localization/online_{setting}.parquet",
         kcover="data/{dataset}/localization/kcover_{setting}.parquet",
         random="data/{dataset}/localization/random_{setting}.parquet",
         ilp="data/{dataset}/localization/ilp_{setting}.parquet",
-        **{f"{m}_seconds": f"data/{{dataset}}/localization/{m}_{{setting}}.seconds.json"
-           for m in ("regions", "online", "kcover", "random", "ilp")},
     wildcard_constraints:
         setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+",
     params:
@@ -216,14 +168,3 @@ rule localize_metrics:
         "data/{dataset}/logs/localize/metrics.log",
     script:
         "../scripts/localize_metrics.py"
-
-
-def localize_report_inputs(dataset):
-    """Inputs of rule report_html from this stage: the per-query tables and the query truth."""
-    if not has_queries(dataset):
-        return {}
-    inputs = {"localization": localization_outputs(dataset)}
-    poses = f"data/{dataset}/queries/poses.csv"
-    if is_preset(dataset) or Path(poses).exists():
-        inputs["query_poses"] = poses
-    return inputs

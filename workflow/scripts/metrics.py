@@ -6,7 +6,7 @@ import json
 from landmarkdb import stage
 from landmarkdb.artifacts import write_text
 from landmarkdb.logs import log
-from landmarkdb.metrics import merge_fragments
+from landmarkdb.report.metrics import merge_fragments
 from landmarkdb.report.inputs import read_benchmark_records
 from landmarkdb.report.jobgraph import snakemake_job_graph
 from landmarkdb.report.times import stage_time_metrics

@@ -11,7 +11,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses_tables import poses_table, read_method, read_models
+from landmarkdb.poses.tables import poses_table, read_method, read_models
 
 
 def main(snakemake):

@@ -1,7 +1,5 @@
 """Snakemake script of rule render_trajectory: one trajectory of a preset, in the trajectory format."""
 
-import math
-from pathlib import Path
 
 import numpy as np
 
@@ -10,7 +8,7 @@ from landmarkdb.artifacts import write_text
 from landmarkdb.localize.queries import nearest_cells
 from landmarkdb.logs import log
 from landmarkdb.dataset import POSES_SCHEMA
-from landmarkdb.synthesize import render_views
+from landmarkdb.render.synthesize import render_views
 from landmarkdb.tracking import random_path, noisy_odometry
 from landmarkdb.tracking.recording import frames_csv, images_csv, render_plan, rig_yaml
 from landmarkdb.tracking.settings import TrackingSettings, path_params, preset_floor

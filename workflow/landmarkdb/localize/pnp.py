@@ -15,9 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 import pycolmap
 
-from ..camera import Camera
-from ..capture import world_from_cam
-from ..colmap_check import colmap_camera
+from ..camera import Camera, world_from_cam
+from ..poses.colmap import colmap_camera
 
 _PIXEL_SHIFT = 0.5
 

@@ -6,8 +6,8 @@ import json
 import os
 from collections.abc import Iterable
 
-from .artifacts import verify_file
-from .errors import InputError
+from ..artifacts import verify_file
+from ..errors import InputError
 
 
 def deep_merge(base: dict, extra: dict) -> dict:

@@ -26,9 +26,9 @@ import networkx as nx
 import numpy as np
 import pycolmap
 
-from .alignment import align_poses
-from .camera import Camera
-from .errors import InputError
+from ..alignment import align_poses
+from ..camera import Camera
+from ..errors import InputError
 
 MAPPERS = ("incremental", "global")
 _PIXEL_SHIFT = 0.5

@@ -173,6 +173,8 @@ def interrupted_run(tiny_run, tmp_path_factory):
        took 12 min of job time, the classes stage under 1 min).
     2. `--unlock`, rerun with `--rerun-incomplete`, SIGTERM while the poses stage runs.
     3. Rerun with `--rerun-incomplete` to the end.
+    4. `--delete-temp-output`: Snakemake defers deleting temp files (SIFT chunks, class blocks)
+       while a checkpoint (the COLMAP components) is pending, so the interrupted runs leave them.
     """
     root = copy_code(tiny_run, tmp_path_factory.mktemp("interrupted") / "repo")
     seen = {}
@@ -190,6 +192,9 @@ def interrupted_run(tiny_run, tmp_path_factory):
     seen["term"]["database"] = (root / DATA / "colmap" / "databases").exists()
     seen["term"]["poses_done"] = (root / DATA / "poses.parquet").exists()
     seen["final"] = snakemake(root, "--cores", "2", "--rerun-incomplete", *TINY)
+    seen["temp_left"] = sorted(p.relative_to(root / DATA).as_posix() for pattern in (
+        "features/chunk_*.parquet", "classes/block_*.parquet") for p in (root / DATA).glob(pattern))
+    seen["delete_temp"] = snakemake(root, "--delete-temp-output", "--cores", "1", *TINY)
     return root, seen
 
 
@@ -210,6 +215,9 @@ def test_interrupted_runs_leave_no_partial_artifacts(interrupted_run):
     assert not term["database"], "the half-written COLMAP databases of the killed job must be gone"
     final = seen["final"]
     assert final.returncode == 0, final.stdout[-3000:] + final.stderr[-3000:]
+    deleted = seen["delete_temp"]
+    assert deleted.returncode == 0, deleted.stderr[-2000:]
+    assert all(f"Deleting {DATA}/{name}" in deleted.stdout + deleted.stderr for name in seen["temp_left"])
 
 
 def test_same_config_gives_byte_identical_outputs(tiny_run, interrupted_run):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -49,7 +50,7 @@ def test_pairs_and_poses_tables(tiny_run):
     assert (spread.to_numpy() < 1e-9).all()
 
 
-def test_metrics_and_colmap_files(tiny_run):
+def test_metrics_and_colmap_files(tiny_run, tmp_path):
     data = tiny_run / "data" / "room-tiny"
     metrics = json.loads((data / "metrics" / "poses.json").read_text())["poses"]
     poses = pq.read_table(data / "poses.parquet").to_pandas()
@@ -69,7 +70,9 @@ def test_metrics_and_colmap_files(tiny_run):
     components = json.loads((data / "colmap" / "components.json").read_text())
     images, pairs = 0, 0
     for k, names in enumerate(components["components"]):
-        db = pycolmap.Database.open(data / "colmap" / "databases" / f"{k}.db")
+        copy = tmp_path / f"{k}.db"  # opening a database rewrites it: the run's stays untouched
+        shutil.copyfile(data / "colmap" / "databases" / f"{k}.db", copy)
+        db = pycolmap.Database.open(copy)
         try:
             assert sorted(i.name for i in db.read_all_images()) == sorted(names)
             images, pairs = images + db.num_images(), pairs + db.num_matched_image_pairs()

@@ -334,25 +334,27 @@ def _image_descriptors(features: pa.Table, name: str, n_keypoints: int, source: 
 
 def _merge_databases(sources: list[Path], merged: Path) -> None:
     """One database of the poses stage's per-component ones (COLMAP's database merger: images
-    renumbered, one camera per component); InputError naming an unreadable one."""
-    merged.unlink(missing_ok=True)
-    shutil.copyfile(sources[0], merged)
-    for source in sources:
+    renumbered, one camera per component); InputError naming an unreadable one. Only copies are
+    opened (opening a database may rewrite it), so the poses stage's databases stay as written."""
+    copies = [merged.with_name(f".source_{k}.db") for k in range(len(sources))]
+    for source, copy in zip(sources, copies):
+        shutil.copyfile(source, copy)
         try:
-            pycolmap.Database.open(source).close()
+            pycolmap.Database.open(copy).close()
         except (RuntimeError, ValueError) as exc:
             raise InputError(source, f"not a readable COLMAP database ({shown(str(exc), 200)}); make "
                                      f"it again with: snakemake --cores 2 --forcerun {source}") from None
-    for source in sources[1:]:
+    copies[0].replace(merged)
+    for copy in copies[1:]:
         step = merged.with_name(merged.name + ".merging")
-        step.unlink(missing_ok=True)
-        first, second, both = (pycolmap.Database.open(f) for f in (merged, source, step))
+        first, second, both = (pycolmap.Database.open(f) for f in (merged, copy, step))
         try:
             pycolmap.Database.merge(first, second, both)
         finally:
             for db in (first, second, both):
                 db.close()
         step.replace(merged)
+        copy.unlink()
 
 
 def export_model(dataset_dir: str | os.PathLike, out_dir: str | os.PathLike, *, method: str = "ours",

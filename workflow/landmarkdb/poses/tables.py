@@ -31,7 +31,7 @@ PAIRS_SCHEMA = pa.schema(
 POSES_SCHEMA = pa.schema(
     [("image", pa.string()), ("method", pa.string())]
     + [(c, pa.float64()) for c in QUAT_CFW + CENTRE]
-    + [("registered", pa.bool_()), ("unregistered_reason", pa.string())])
+    + [("registered", pa.bool_()), ("model", pa.int32()), ("unregistered_reason", pa.string())])
 
 
 def image_index(column: pa.ChunkedArray | pa.Array, names: list[str], source: str) -> np.ndarray:

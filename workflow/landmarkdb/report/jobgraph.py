@@ -11,6 +11,7 @@ the API.
 
 from __future__ import annotations
 
+import asyncio
 import io
 import os
 from collections.abc import Iterable, Mapping
@@ -67,6 +68,13 @@ def snakemake_job_graph(snakefile: str | os.PathLike, config: Mapping, targets: 
         dag_api = workflow_api.dag(DAGSettings(targets=frozenset(targets), forceall=True))
         dag_api.printd3dag()  # builds the DAG without a lock or running anything (output discarded)
         dag = workflow_api._workflow.dag
+        # As if every output were missing, a checkpoint counts as not yet run, so the jobs that
+        # depend on its outputs are unknown; the checkpoints of a finished run have their outputs
+        # on disk, and Snakemake adds those jobs as it does after a checkpoint finishes.
+        checkpoints = [job for job in dag.jobs if job.is_checkpoint
+                       and all(Path(str(f)).exists() for f in job.output)]
+        if checkpoints:
+            asyncio.run(dag.update_checkpoint_dependencies(checkpoints))
         names = {job: _job_id(job, benchmarks) for job in dag.jobs}
         edges = sorted({(names[dep][0], names[job][0]) for job in dag.jobs for dep in dag.dependencies[job]})
     jobs = sorted((Job(name, job.rule.name, bench) for job, (name, bench) in names.items()), key=lambda j: j.id)

@@ -316,10 +316,12 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     seed = cfg["poses"]["seed"] + 1
     poses_seed = ("--configfile", overlay(tmp_path / "ps.yaml", {"poses": {"seed": seed}}))
     plan = planned(root, *poses_seed, *TINY)
-    # COLMAP: the databases, both mappers per image-graph component, one merge per mapper
+    # COLMAP: the databases (a checkpoint) and one merge per mapper; the mapper jobs of each
+    # image-graph component are planned only once the checkpoint has run again (a dry run cannot
+    # look past a checkpoint that reruns), and the run below shows that they rerun
     components = len(json.loads((root / DATA / "colmap" / "components.json").read_text())["components"])
     fitting = {"poses_colmap_database": 1, "poses_ours": 1, "poses_refine": 1,
-               "poses_colmap_map": 2 * components, "poses_colmap_merge": 2, "poses_gather": 1}
+               "poses_colmap_map": None, "poses_colmap_merge": 2, "poses_gather": 1}
     assert {r: plan.get(r) for r in fitting} == fitting
     assert plan["landmarks"] >= n and "decompose" not in plan  # the decompositions need no poses
     assert not set(plan) & {"render_dataset", "features_chunk", "classes_match", "poses_pairs",

@@ -10,7 +10,7 @@ rule metrics:
         "data/{dataset}/logs/metrics.log",
     params:
         # stage_times: the job DAG up to this file (Snakemake's own) and the jobs' benchmark files
-        snakefile=workflow.main_snakefile,
+        snakefile=os.path.relpath(workflow.main_snakefile),
         benchmarks=lambda w: f"data/{w.dataset}/benchmarks",
         workers=config["report"]["stage_times"]["workers"],
     script:

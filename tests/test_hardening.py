@@ -320,6 +320,10 @@ def test_audit_finds_a_tampered_intermediate_and_what_depends_on_it(audited):
     stale = {p for p, s in status.items() if s == "stale"}
     assert {"data/room-tiny/pairs.parquet", "data/room-tiny/poses.parquet"} <= stale, out
     assert any(p.startswith("data/room-tiny/landmarks/") for p in stale), out
+    # past the COLMAP checkpoint too: a component's model is made from a database inside the
+    # stale colmap/databases folder, and its tables from that model
+    for made in ("colmap/0/incremental", "poses/colmap_incremental/0.parquet", "poses/colmap_global/0.json"):
+        assert f"data/room-tiny/{made}" in stale, out
     assert status["data/room-tiny/features.parquet"] == status["data/room-tiny/visibility.parquet"] == "ok"
     rerun = seen["rerun"]  # the next run stops at the first reader of the tampered file
     out = rerun.stdout + rerun.stderr

@@ -116,6 +116,22 @@ def test_stage_records_the_digest_of_its_outputs_and_checks_its_inputs(tmp_path)
     assert not (data / "c.json").exists() and not sidecar(data / "c.json").exists()
 
 
+def test_a_file_inside_a_folder_artifact_is_checked_through_the_folder(tmp_path):
+    """A COLMAP component's database lies in the checkpoint's folder output: a job reading it checks
+    the folder's digest, and its own sidecar records the input path the audit follows."""
+    folder = tmp_path / "data" / "d" / "dbs"
+    folder.mkdir(parents=True)
+    (folder / "0.json").write_text(json.dumps({"n": 1}) + "\n")
+    record_digest(folder, "checkpoint")
+    assert json_stage(tmp_path, "data/d/b.json", "data/d/dbs/0.json").returncode == 0
+    assert verify_file(tmp_path / "data" / "d" / "b.json")["inputs"] == ["data/d/dbs/0.json"]
+    (folder / "0.json").write_text(json.dumps({"n": 2}) + "\n")
+    run = json_stage(tmp_path, "data/d/c.json", "data/d/dbs/0.json")
+    assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
+    assert "data/d/dbs: was modified after it was written" in run.stderr, run.stderr
+    assert not (tmp_path / "data" / "d" / "c.json").exists()
+
+
 # --- a read-only output folder --------------------------------------------------------------------
 @pytest.mark.parametrize("code", [errno.EACCES, errno.EROFS])
 def test_a_refused_write_is_one_message_naming_the_file(tmp_path, monkeypatch, code):

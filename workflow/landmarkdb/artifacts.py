@@ -28,7 +28,7 @@ import platform
 import re
 import struct
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -43,7 +43,7 @@ DIGEST_KEY = "content_sha256"
 SIDECAR_SUFFIX = ".provenance.json"  # beside every artifact that is not Parquet
 # Snakemake adds this marker to a directory() output once its job is done: not part of the content
 _SNAKEMAKE_MARKER = ".snakemake_timestamp"
-_MAX_SIDECAR_BYTES = 4096  # a sidecar is three short fields
+_MAX_SIDECAR_BYTES = 1 << 20  # a sidecar is a few short fields and its job's input paths
 _PACKAGES = ("landmarkdb", "numpy", "scipy", "opencv-contrib-python-headless", "pycolmap",
              "pyarrow", "networkx", "numba")
 
@@ -354,15 +354,19 @@ def is_sidecar(path: str | os.PathLike) -> bool:
     return Path(path).name.endswith(SIDECAR_SUFFIX)
 
 
-def record_digest(path: str | os.PathLike, stage: str, remake: str | None = None) -> None:
-    """Write the sidecar of a finished artifact (file or folder): its stage and content digest,
-    and for an artifact that Snakemake does not make, the command that makes it again.
+def record_digest(path: str | os.PathLike, stage: str, remake: str | None = None,
+                  inputs: Iterable[str] = ()) -> None:
+    """Write the sidecar of a finished artifact (file or folder): its stage, content digest and the
+    job's input paths (so the audit finds what it was made from without asking Snakemake), and for
+    an artifact that Snakemake does not make, the command that makes it again.
 
     The sidecar holds nothing that changes between runs, so the same artifact gives the same
     sidecar, byte for byte.
     """
     p = Path(path)
     record = {"artifact": p.name, "stage": stage, DIGEST_KEY: checksum(p, (_SNAKEMAKE_MARKER,))}
+    if inputs:
+        record["inputs"] = sorted(set(map(str, inputs)))
     if remake is not None:
         record["remake"] = remake
     write_text(sidecar(p), json.dumps(record, indent=1, sort_keys=True) + "\n")

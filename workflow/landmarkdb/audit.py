@@ -138,6 +138,16 @@ def _check_sidecars(entries: dict[str, Entry], root: Path, folders: list[Path]) 
             continue
         if record is None:
             e.mark("modified", f"no digest recorded (no {path.name}{SIDECAR_SUFFIX} beside it)")
+            continue
+        e.inputs += [_relative(root / p, root) for p in record.get("inputs", [])]
+
+
+def _artifact_of(inp: str, entries: dict[str, Entry]) -> str | None:
+    """The artifact an input path belongs to: itself, or the folder artifact holding it (a COLMAP
+    component's database lies in the checkpoint's ``colmap/databases`` folder)."""
+    parts = inp.split("/")
+    return next(("/".join(parts[:n]) for n in range(len(parts), 0, -1) if "/".join(parts[:n]) in entries),
+                None)
 
 
 def _propagate(entries: dict[str, Entry]) -> None:
@@ -147,7 +157,8 @@ def _propagate(entries: dict[str, Entry]) -> None:
         changed = False
         for path, e in entries.items():
             for inp in e.inputs:
-                up = entries.get(inp)
+                art = _artifact_of(inp, entries)
+                up = entries[art] if art is not None and art != path else None
                 if up is not None and up.status in ("modified", "stale") and e.status == "ok":
                     e.mark("stale", f"made from {inp}, which is {up.status}")
                     changed = True

@@ -61,10 +61,18 @@ def _paths(files: Any) -> list[str]:
 
 
 def _verify_inputs(inputs: Iterable[str]) -> None:
-    """Check every non-Parquet input against its digest sidecar (Parquet readers check their own)."""
+    """Check every non-Parquet input against its digest sidecar (Parquet readers check their own).
+    A file inside a folder artifact (a COLMAP component's database in the checkpoint's
+    ``colmap/databases``) is checked through the folder's sidecar."""
+    checked: set[Path] = set()
     for path in dict.fromkeys(inputs):
-        if Path(path).suffix != ".parquet":
-            verify_file(path)
+        p = Path(path)
+        if p.suffix == ".parquet":
+            continue
+        owner = next((q for q in (p, *(q for q in p.parents if q.name)) if sidecar(q).is_file()), p)
+        if owner not in checked:
+            checked.add(owner)
+            verify_file(owner)
 
 
 def _drop_sidecars(outputs: Iterable[str]) -> None:
@@ -89,7 +97,7 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
         try:
             main(snakemake)
             for path in others:
-                record_digest(path, getattr(snakemake, "rule", "stage"))
+                record_digest(path, getattr(snakemake, "rule", "stage"), inputs=inputs)
         except BaseException:  # Snakemake removes the outputs of a failed job; their sidecars go too
             with contextlib.suppress(OSError):  # the job's own error is the one to report
                 _drop_sidecars(others)

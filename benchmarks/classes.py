@@ -67,9 +67,9 @@ def case(size: str, per_pose: int, eps: int, tau: float) -> dict:
     desc, pose, adj = synthetic(nx, ny, per_pose)
     n_poses = nx * ny
     pairs = pairs_within(adj, eps)
-    eq.match_pairs(desc, pose, n_poses, pairs[:1], tau)  # compile the numba kernel
+    eq.match_class_pairs(desc, pose, n_poses, pairs[:1], tau)  # compile the numba kernel
     t0 = time.perf_counter()
-    matches = eq.match_pairs(desc, pose, n_poses, pairs, tau)
+    matches = eq.match_class_pairs(desc, pose, n_poses, pairs, tau)
     t1 = time.perf_counter()
     classes = eq.equivalence_classes(pose, matches)
     t2 = time.perf_counter()

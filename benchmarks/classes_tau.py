@@ -56,7 +56,7 @@ def main() -> None:
 
     t0 = time.perf_counter()
     pairs = pairs_within(adj, args.eps)
-    matches = eq.match_pairs(desc, fp, len(pose_ids), pairs, max(args.taus))
+    matches = eq.match_class_pairs(desc, fp, len(pose_ids), pairs, max(args.taus))
     print(f"{len(desc)} features, {len(pose_ids)} poses, {len(pairs)} pose pairs; matched at "
           f"tau={max(args.taus)} in {time.perf_counter() - t0:.1f} s")
 
@@ -77,7 +77,7 @@ def main() -> None:
     print("\n" + " ".join(f"{c:>9}" for c in cols))
     for tau in sorted(args.taus):
         c = eq.equivalence_classes(fp, matches.within(tau))
-        s = eq.summary(c, fp, len(pose_ids))
+        s = eq.classes_summary(c, fp, len(pose_ids))
         r = ct.evaluate(truth, angle, fp, c.class_id, same, tol)
         ex = s["classes_excluded"]
         row = (tau, s["classes_retained_min2_poses"], s["classes_retained_min16_poses"],

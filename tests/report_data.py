@@ -14,7 +14,7 @@ from landmarkdb import quaternion as quat
 from landmarkdb.decomposition import decompose
 from landmarkdb.filtering import FilterParams, filter_visibility
 from landmarkdb.pose_graph import grid_adjacency
-from landmarkdb.regions import regions_table, summary, visibility_world
+from landmarkdb.regions import regions_summary, regions_table, visibility_world
 from landmarkdb.report import ReportData
 
 CLASSES_METRICS = {
@@ -87,7 +87,7 @@ def synthetic_data(ni: int = 10, nj: int = 6, n_classes: int = 60, seed: int = 0
         dec = decompose(world, "B.2", k, eps, delta, np.random.default_rng(0))
         name = f"B.2_k{k}_e{eps}"
         regions[name] = regions_table(dec, pose, classes)
-        decomposition.append(summary(world, dec, "B.2", k, eps, delta))
+        decomposition.append(regions_summary(world, dec, "B.2", k, eps, delta))
         used = len(np.unique(np.concatenate(dec.features))) if dec.features else 0
         landmarks[name] = {"regions": len(dec.regions), "features": used, "bytes": 5000 + 300 * used,
                            "full_keypoints": 98765, "full_bytes": 12_345_678,

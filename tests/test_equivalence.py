@@ -28,7 +28,7 @@ def run(desc_by_pose: list[list[int]], tau: float, eps: int):
     desc = np.array([d for pose in desc_by_pose for d in pose], dtype=np.uint8).reshape(-1, 1)
     pose = np.repeat(np.arange(len(desc_by_pose)), [len(p) for p in desc_by_pose])
     pairs = pairs_within(path_graph(len(desc_by_pose)), eps)
-    matches = eq.match_pairs(desc, pose, len(desc_by_pose), pairs, tau)
+    matches = eq.match_class_pairs(desc, pose, len(desc_by_pose), pairs, tau)
     return matches, eq.equivalence_classes(pose, matches)
 
 
@@ -87,7 +87,7 @@ def test_features_of_several_images_of_one_pose_form_its_panorama():
     fp = feature_poses(np.array(["a0", "a1", "b0"], dtype=object), poses, pose_ids, "features")
     assert fp.tolist() == [0, 0, 1]
     desc = np.array([[50], [50], [51]], np.uint8)
-    m = eq.match_pairs(desc, fp, 2, pairs_within(adj, 1), tau=10)
+    m = eq.match_class_pairs(desc, fp, 2, pairs_within(adj, 1), tau=10)
     c = eq.equivalence_classes(fp, m)
     # 51's nearest neighbour in pose 7 is the first 50 (tie -> smallest index), so the second 50
     # -> 51 is one-way: the look-alikes of one pose are excluded
@@ -228,7 +228,7 @@ def test_classes_agree_with_algorithm_6_3_and_the_order_independent_oracle(world
     desc, pose, n_poses, adj, tau, eps, seed = world
     dist = graph_distances(adj)
     pairs = pairs_within(adj, eps)
-    matches = eq.match_pairs(desc, pose, n_poses, pairs, tau)
+    matches = eq.match_class_pairs(desc, pose, n_poses, pairs, tau)
     c = eq.equivalence_classes(pose, matches)
     n = len(desc)
 
@@ -258,8 +258,8 @@ def test_classes_agree_with_algorithm_6_3_and_the_order_independent_oracle(world
 def test_matches_within_a_smaller_tau_equal_a_run_with_it(world, small):
     desc, pose, n_poses, adj, tau, eps, _ = world
     pairs = pairs_within(adj, eps)
-    big = eq.match_pairs(desc, pose, n_poses, pairs, 9.0).within(small)
-    direct = eq.match_pairs(desc, pose, n_poses, pairs, small)
+    big = eq.match_class_pairs(desc, pose, n_poses, pairs, 9.0).within(small)
+    direct = eq.match_class_pairs(desc, pose, n_poses, pairs, small)
     for a, b in ((big.mutual, direct.mutual), (big.one_way, direct.one_way),
                  (big.mutual_sqdist, direct.mutual_sqdist)):
         assert np.array_equal(a, b)
@@ -334,7 +334,7 @@ def test_descriptor_matrix_checks_the_column_type():
 def test_summary_counts():
     _, c = run([[10, 20, 90], [19, 91], [92]], tau=10, eps=1)
     pose = np.array([0, 0, 0, 1, 1, 2])
-    s = eq.summary(c, pose, 3)
+    s = eq.classes_summary(c, pose, 3)
     assert s["image_features"] == 6 and s["classes_retained"] == 1
     assert s["classes_excluded"]["asymmetric_match"] == 2  # {10} and {20, 19}
     assert s["poses_per_class_histogram"]["3-4"] == 1  # {90, 91, 92}

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis.extra.numpy import arrays
 
 from landmarkdb.filtering import (FilterParams, component_stats, convexity_trim, filter_areas,
-                                  filter_visibility, has_block, largest_component)
+                                  filter_visibility, has_block, largest_grid_component)
 
 
 def grid(rows: list[str]) -> np.ndarray:
@@ -27,8 +27,8 @@ def test_largest_component_is_kept_and_diagonals_connect_in_8():
               "##...",
               "..#..",
               "...#."])
-    eight = largest_component(a[None], 8)[0]
-    four = largest_component(a[None], 4)[0]
+    eight = largest_grid_component(a[None], 8)[0]
+    four = largest_grid_component(a[None], 4)[0]
     assert eight.sum() == 6  # the square and the diagonal chain are one component
     assert four.sum() == 4 and four[:2, :2].all()
 
@@ -97,7 +97,7 @@ def test_filtered_areas_are_subsets_and_respect_rules(g):
     for c in range(len(g)):
         if reason[c] == "":
             assert g[c].sum() >= p.min_poses and kept[c].any()
-            _, comps, _ = component_stats(largest_component(g[c][None], 8), 8)
+            _, comps, _ = component_stats(largest_grid_component(g[c][None], 8), 8)
             assert comps[0] == 1
         else:
             assert not kept[c].any()

@@ -30,7 +30,7 @@ from conftest import copy_workflow, snakemake
 from landmarkdb import colmap_io
 from landmarkdb.artifacts import read_parquet, read_provenance, sidecar, verify, write_parquet
 from landmarkdb.colmap_files import check_model_files
-from landmarkdb.dataset import POSES_SCHEMA, check_grid_positions
+from landmarkdb.dataset import POSES_CSV_SCHEMA, check_grid_positions
 from landmarkdb.errors import InputError
 from test_colmap_io import SPACING, pinhole, synthetic_model
 
@@ -222,7 +222,7 @@ def poses(cells, xy) -> pa.Table:
     return pa.table({"image": [f"{k}.png" for k in range(n)], "pose": list(range(n)),
                      "grid_i": [c[0] for c in cells], "grid_j": [c[1] for c in cells],
                      "x": [p[0] for p in xy], "y": [p[1] for p in xy], "yaw_deg": [0.0] * n},
-                    schema=POSES_SCHEMA)
+                    schema=POSES_CSV_SCHEMA)
 
 
 def test_grid_position_check_fits_any_grid_and_names_the_pose_off_its_cell():

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from synthetic_views import make_views
 
-from landmarkdb.poses.image_matching import (match_pairs, merge, mutual_ratio_matches,
-                                       overlapping_pairs, pair_correspondences)
+from landmarkdb.poses.image_matching import (match_image_pairs, merge, mutual_ratio_matches,
+                                             overlapping_pairs, pair_correspondences)
 from landmarkdb.poses.motion import Correspondences, estimate_pairs
 from landmarkdb.poses.fit import fit_poses
 from landmarkdb.poses.metrics import compare
@@ -66,7 +66,7 @@ def test_batched_matching_equals_pairwise_and_keeps_pair_order():
     desc.append(np.zeros((0, 32)))  # an image without keypoints
     a = np.array([3, 0, 0, 2, 0, 1, 6])
     b = np.array([4, 5, 1, 3, 2, 5, 0])
-    got = match_pairs(a, b, desc, ratio=0.8, threads=2)
+    got = match_image_pairs(a, b, desc, ratio=0.8, threads=2)
     assert np.array_equal(got.a, a) and np.array_equal(got.b, b)
     for k in range(len(a)):
         ia, ib = mutual_ratio_matches(desc[a[k]], desc[b[k]], 0.8)

@@ -10,7 +10,7 @@ from landmarkdb.features import DESCRIPTOR_SIZE, features_table
 from landmarkdb.landmarks import build, observations, representative
 from landmarkdb.pose_graph import grid_adjacency
 from landmarkdb.poses.tables import poses_table
-from landmarkdb.regions import regions_table, summary, visibility_world
+from landmarkdb.regions import regions_summary, regions_table, visibility_world
 
 
 def _grid(nx, ny):
@@ -32,7 +32,7 @@ def test_visibility_world_and_regions_table_use_dataset_ids():
     table = regions_table(dec, pose_ids, classes)
     assert sorted(table.column("pose").to_pylist()) == sorted(pose_ids.tolist())
     assert set(map(tuple, table.column("features").to_pylist())) <= {(100, 300), (100, 200), (200, 300)}
-    entry = summary(world, dec, "B.2", 2, 0, 0)
+    entry = regions_summary(world, dec, "B.2", 2, 0, 0)
     assert entry["regions"] == len(dec) and entry["coverage"] == 1.0
 
 

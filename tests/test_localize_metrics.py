@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from landmarkdb.localize.metrics import aim, online_savings, pose_errors, recall_key, summary
+from landmarkdb.localize.metrics import (aim, localization_summary, online_savings, pose_errors,
+                                        recall_key)
 
 
 def test_heading_error_wraps_around():
@@ -19,7 +20,8 @@ def test_a_query_without_estimate_is_a_miss_and_not_in_the_medians():
     success = np.array([True, True, True, False])
     pos = np.array([0.1, 0.4, 3.0, np.nan])
     yaw = np.array([1.0, 4.0, 1.0, np.nan])
-    s = summary(success, pos, yaw, np.array([0.01, 0.02, 0.03, 0.5]), np.array([10, 20, 30, 0]))
+    s = localization_summary(success, pos, yaw, np.array([0.01, 0.02, 0.03, 0.5]),
+                             np.array([10, 20, 30, 0]))
     assert s[recall_key(0.25, 2.0)] == 0.25
     assert s[recall_key(0.5, 5.0)] == 0.5
     assert s[recall_key(5.0, 10.0)] == 0.75
@@ -31,13 +33,13 @@ def test_a_query_without_estimate_is_a_miss_and_not_in_the_medians():
 
 
 def test_without_truth_only_failures_and_times():
-    s = summary(np.array([True, False]), None, None, np.array([0.1, 0.2]), np.array([5, 1]))
+    s = localization_summary(np.array([True, False]), None, None, np.array([0.1, 0.2]), np.array([5, 1]))
     assert s["failure_rate"] == 0.5 and recall_key(0.5, 5.0) not in s
 
 
 def test_region_hits_count_over_all_queries():
-    s = summary(np.array([True, True, False]), None, None, np.zeros(3), np.zeros(3),
-                np.array([True, False, None], dtype=object))
+    s = localization_summary(np.array([True, True, False]), None, None, np.zeros(3), np.zeros(3),
+                             np.array([True, False, None], dtype=object))
     assert s["region_contains_nearest_pose"] == pytest.approx(1 / 3)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pyarrow as pa
 
 from landmarkdb.classes.geometry import level_check_verdict
-from landmarkdb.dataset import POSES_SCHEMA
+from landmarkdb.dataset import POSES_CSV_SCHEMA
 from landmarkdb.filtering import FilterParams, filter_visibility, nothing_left_message
 from landmarkdb.poses.image_matching import match_radius_m
 
@@ -17,7 +17,7 @@ def poses_at(xy: np.ndarray, images_per_pose: int = 1) -> pa.Table:
     return pa.table({"image": [f"{k}.png" for k in range(len(pose))], "pose": pose,
                      "grid_i": [None] * len(pose), "grid_j": [None] * len(pose),
                      "x": xy[pose, 0], "y": xy[pose, 1], "yaw_deg": np.zeros(len(pose))},
-                    schema=POSES_SCHEMA)
+                    schema=POSES_CSV_SCHEMA)
 
 
 def test_match_radius_is_a_multiple_of_the_median_neighbour_spacing():

@@ -44,8 +44,8 @@ from scipy.spatial.transform import Rotation
 from .artifacts import read_parquet, record_digest, umask_mode, write_text
 from .camera import Camera
 from .colmap_files import check_model_files
-from .dataset import (POSES_SCHEMA, camera_to_yaml, check_images, check_pose_graph, poses_to_csv,
-                      read_camera, read_poses)
+from .dataset import (POSES_CSV_SCHEMA, camera_to_yaml, check_images, check_pose_graph,
+                      poses_to_csv, read_camera, read_poses)
 from .errors import InputError, shown
 from .features import descriptors
 from .pose_graph import PositionGraph, snap_to_grid
@@ -179,7 +179,7 @@ def poses_from_model(names: list[str], xy: np.ndarray, yaw_deg: np.ndarray, spac
         "image": [names[i] for i in rows], "pose": pose_id[p],
         "grid_i": cells[p, 0], "grid_j": cells[p, 1], "x": pos[p, 0], "y": pos[p, 1],
         "yaw_deg": yaw_deg[rows],
-    }, schema=POSES_SCHEMA)
+    }, schema=POSES_CSV_SCHEMA)
 
 
 def _gridless_poses(names: list[str], label: np.ndarray, pos: np.ndarray, yaw_deg: np.ndarray
@@ -196,7 +196,7 @@ def _gridless_poses(names: list[str], label: np.ndarray, pos: np.ndarray, yaw_de
         "image": [names[i] for i in rows], "pose": pose_id[rows], "grid_i": [None] * len(rows),
         "grid_j": [None] * len(rows), "x": pos[label[rows], 0], "y": pos[label[rows], 1],
         "yaw_deg": yaw_deg[rows],
-    }, schema=POSES_SCHEMA)
+    }, schema=POSES_CSV_SCHEMA)
 
 
 def default_merge_radius(xy: np.ndarray, spacing: float | None) -> float:

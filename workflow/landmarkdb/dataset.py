@@ -29,7 +29,7 @@ POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
 GRID_COLUMNS = ("grid_i", "grid_j")  # optional in poses.csv: else snapped from x, y
 _INT_COLUMNS = ("pose", "grid_i", "grid_j")
 _FLOAT_COLUMNS = ("x", "y", "yaw_deg")
-POSES_SCHEMA = pa.schema(
+POSES_CSV_SCHEMA = pa.schema(
     [("image", pa.string())]
     + [(c, pa.int32()) for c in _INT_COLUMNS]
     + [(c, pa.float64()) for c in _FLOAT_COLUMNS]
@@ -187,7 +187,7 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
         _, first, index = np.unique(pose, return_index=True, return_inverse=True)
         cells = snap_to_grid(np.c_[data["x"], data["y"]][first], snap_spacing)[index]
         data["grid_i"], data["grid_j"] = cells[:, 0].tolist(), cells[:, 1].tolist()
-    schema = POSES_SCHEMA.with_metadata({_LINES_KEY: json.dumps(lines).encode()})
+    schema = POSES_CSV_SCHEMA.with_metadata({_LINES_KEY: json.dumps(lines).encode()})
     table = pa.table(data, schema=schema)
     _check_consistency(p, table, snap_spacing if snapped else None)
     return table

@@ -81,7 +81,7 @@ def component_stats(grids: np.ndarray, connectivity: int = 8) -> tuple[np.ndarra
     return area, comps, holes
 
 
-def largest_component(grids: np.ndarray, connectivity: int) -> np.ndarray:
+def largest_grid_component(grids: np.ndarray, connectivity: int) -> np.ndarray:
     """Each class's largest connected component (ties: the one met first in row-major order)."""
     labels, n = ndimage.label(grids, structure=_planar(_EIGHT if connectivity == 8 else _FOUR))
     if n == 0:
@@ -122,7 +122,7 @@ def filter_areas(grids: np.ndarray, params: FilterParams) -> tuple[np.ndarray, n
     reason = np.full(len(grids), "", dtype=object)
     small = grids.sum(axis=(1, 2)) < params.min_poses
     reason[small] = "fewer_poses"
-    comp = largest_component(grids & ~small[:, None, None], params.component_connectivity)
+    comp = largest_grid_component(grids & ~small[:, None, None], params.component_connectivity)
     no_block = ~small & ~has_block(comp, params.block)
     reason[no_block] = "no_block"
     comp[no_block] = False

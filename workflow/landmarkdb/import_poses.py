@@ -36,7 +36,7 @@ from scipy.spatial.transform import Rotation
 
 from .artifacts import write_parquet, write_text
 from .camera import Camera, world_from_cam
-from .dataset import POSES_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
+from .dataset import POSES_CSV_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
 from .errors import InputError
 from .pose_graph import PositionGraph
 
@@ -162,7 +162,8 @@ def nominal_poses(truth: pa.Table, noise: bool, noise_m: float, noise_deg: float
         x, y = x + rng.normal(0, noise_m, n), y + rng.normal(0, noise_m, n)
         yaw = yaw + rng.normal(0, noise_deg, n)
     return pa.table({"image": truth.column("image"), "pose": np.arange(n), "grid_i": [None] * n,
-                     "grid_j": [None] * n, "x": x, "y": y, "yaw_deg": yaw % 360.0}, schema=POSES_SCHEMA)
+                     "grid_j": [None] * n, "x": x, "y": y, "yaw_deg": yaw % 360.0},
+                    schema=POSES_CSV_SCHEMA)
 
 
 def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise: bool = False,

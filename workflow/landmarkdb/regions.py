@@ -43,8 +43,8 @@ def regions_table(dec: Decomposition, pose_ids: np.ndarray, classes: np.ndarray)
     }, schema=REGIONS_SCHEMA)
 
 
-def summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, delta: int,
-            holes: str = "bounded") -> dict:
+def regions_summary(world: World, dec: Decomposition, algorithm: str, k: int, eps: int, delta: int,
+                    holes: str = "bounded") -> dict:
     """The decomposition's entry of metrics.json (``holes``: the hole mode; "holes" counts the
     listed holes, "largest_hole" the poses of the largest connected uncovered patch)."""
     sizes = [len(r) for r in dec.regions]

@@ -10,7 +10,7 @@ from landmarkdb.classes.geometry import consistent_classes, level_check_verdict
 from landmarkdb.classes.tables import (classes_table, feature_image_rows, image_poses,
                                        matches_from_table, pose_graph, visibility_table)
 from landmarkdb.dataset import read_camera, read_poses
-from landmarkdb.classes.equivalence import Matches, equivalence_classes, summary, visibility_pairs
+from landmarkdb.classes.equivalence import Matches, classes_summary, equivalence_classes, visibility_pairs
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
 
@@ -41,7 +41,7 @@ def main(snakemake):
             log.warning("%s", verdict)
         else:
             classes = checked
-    counts = summary(classes, feature_pose, len(pose_ids))
+    counts = classes_summary(classes, feature_pose, len(pose_ids))
     if verdict:
         counts["geometry_check_off"] = verdict
     counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),

@@ -5,7 +5,7 @@ from landmarkdb.artifacts import read_parquet, write_parquet
 from landmarkdb.classes.tables import descriptor_matrix, feature_poses, matches_table, pose_graph
 from landmarkdb.dataset import check_pose_graph, read_poses
 from landmarkdb.features import FEATURES_SCHEMA
-from landmarkdb.classes.equivalence import match_pairs, pair_cost, pose_offsets, split_pairs
+from landmarkdb.classes.equivalence import match_class_pairs, pair_cost, pose_offsets, split_pairs
 from landmarkdb.logs import log, progress
 from landmarkdb.pose_graph import PositionGraph, graph_provenance, pairs_within
 
@@ -26,8 +26,8 @@ def main(snakemake):
     mine = pairs[split_pairs(pairs, pair_cost(pairs, offsets), int(par.blocks))[block]]
     log.info("block %d/%d: %d of %d pose pairs within eps=%d; %d features over %d poses",
              block, par.blocks, len(mine), len(pairs), par.eps, len(descriptors), len(pose_ids))
-    matches = match_pairs(descriptors, feature_pose, len(pose_ids), mine, float(par.tau),
-                          progress=lambda it: progress(it, len(mine), f"match block {block}"))
+    matches = match_class_pairs(descriptors, feature_pose, len(pose_ids), mine, float(par.tau),
+                                progress=lambda it: progress(it, len(mine), f"match block {block}"))
     log.info("block %d: %d mutual and %d one-way tau-matches", block, len(matches.mutual),
              len(matches.one_way))
     write_parquet(matches_table(matches), snakemake.output[0], stage="classes_match",

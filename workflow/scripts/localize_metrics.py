@@ -8,7 +8,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, read_provenance, read_seconds, write_text
-from landmarkdb.localize.metrics import aim, online_savings, pose_errors, summary
+from landmarkdb.localize.metrics import aim, localization_summary, online_savings, pose_errors
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.logs import log
 
@@ -31,9 +31,10 @@ def main(snakemake):
         region = name.startswith(("regions_", "online_"))
         for p in sorted(set(protocol)):
             sel = protocol == p
-            entry[p] = summary(col["success"][sel], None if pos is None else pos[sel],
-                               None if yaw is None else yaw[sel], col["seconds"][sel], col["matches"][sel],
-                               col["region_has_nearest"][sel] if region else None)
+            entry[p] = localization_summary(col["success"][sel], None if pos is None else pos[sel],
+                                            None if yaw is None else yaw[sel], col["seconds"][sel],
+                                            col["matches"][sel],
+                                            col["region_has_nearest"][sel] if region else None)
         methods[name] = entry
     online = {}
     for name in methods:

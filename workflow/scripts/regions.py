@@ -11,7 +11,7 @@ from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
-from landmarkdb.regions import regions_table, summary, visibility_world
+from landmarkdb.regions import regions_summary, regions_table, visibility_world
 
 
 def main(snakemake):
@@ -31,7 +31,7 @@ def main(snakemake):
     problems = check_decomposition(world, dec, k, eps, p.delta, p.holes)
     if problems:
         raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
-    entry = summary(world, dec, algorithm, k, eps, p.delta, p.holes)
+    entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes)
     if entry["regions"] == 0:
         why = ("the filter kept no class: filter.log names the setting to change" if not len(classes)
                else f"{len(classes)} classes kept by the filter: lower regions.k or regions.eps")

@@ -7,7 +7,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import write_text
 from landmarkdb.localize.queries import nearest_cells
 from landmarkdb.logs import log
-from landmarkdb.dataset import POSES_SCHEMA
+from landmarkdb.dataset import POSES_CSV_SCHEMA
 from landmarkdb.render.synthesize import render_views
 from landmarkdb.tracking import random_path, noisy_odometry
 from landmarkdb.tracking.recording import frames_csv, images_csv, render_plan, rig_yaml
@@ -38,7 +38,7 @@ def main(snakemake):
         "grid_i": pa.array(cells[frame, 0].astype(np.int32)), "grid_j": pa.array(cells[frame, 1].astype(np.int32)),
         "x": pa.array(truth[frame, 0]), "y": pa.array(truth[frame, 1]),
         "yaw_deg": pa.array((np.degrees(truth[frame, 2]) + np.asarray(offsets)[cam]) % 360.0),
-    }, schema=POSES_SCHEMA)
+    }, schema=POSES_CSV_SCHEMA)
     render_views(preset, poses, cameras, out.images, out.poses, out.camera, out.cameras,
                  noise_seed=(settings.seed, 16 + index), threads=snakemake.threads,
                  params={"preset": preset, "tracking": cfg, "trajectory": snakemake.wildcards.trajectory})

@@ -229,8 +229,8 @@ def match_pose_pair(a: np.ndarray, b: np.ndarray, tau: float
     return fwd[mutual], fwd[~mutual], bwd[one_way_b], d2_rows
 
 
-def match_pairs(descriptors: np.ndarray, feature_pose: np.ndarray, n_poses: int, pairs: np.ndarray,
-                tau: float, progress=None) -> Matches:
+def match_class_pairs(descriptors: np.ndarray, feature_pose: np.ndarray, n_poses: int,
+                      pairs: np.ndarray, tau: float, progress=None) -> Matches:
     """Tau-matches over the pose pairs ``pairs`` ((P, 2), v != w), in global feature indices.
 
     descriptors: (N, D) uint8; feature_pose: (N,) pose index of each feature. Each unordered
@@ -285,8 +285,8 @@ def visibility_pairs(feature_pose: np.ndarray, class_id: np.ndarray) -> tuple[np
     return pose, cls
 
 
-def summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
-            size_bins: tuple[int, ...] = (1, 2, 3, 5, 9, 16, 33, 65, 129)) -> dict:
+def classes_summary(classes: Classes, feature_pose: np.ndarray, n_poses: int,
+                    size_bins: tuple[int, ...] = (1, 2, 3, 5, 9, 16, 33, 65, 129)) -> dict:
     """Counts for the log and the metrics: classes retained and excluded, poses per class."""
     comp_reason = np.zeros(int(classes.component.max(initial=-1)) + 1, dtype=np.uint8)
     thesis = classes.reason != INCONSISTENT  # removed members leave their class retained

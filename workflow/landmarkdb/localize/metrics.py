@@ -33,9 +33,9 @@ def _median(values: np.ndarray) -> float | None:
     return float(np.median(values)) if len(values) else None
 
 
-def summary(success: np.ndarray, pos_err: np.ndarray | None, yaw_err: np.ndarray | None,
-            seconds: np.ndarray, matches: np.ndarray, region_has_nearest: np.ndarray | None = None
-            ) -> dict:
+def localization_summary(success: np.ndarray, pos_err: np.ndarray | None,
+                         yaw_err: np.ndarray | None, seconds: np.ndarray, matches: np.ndarray,
+                         region_has_nearest: np.ndarray | None = None) -> dict:
     """Metrics of one method on one protocol's queries (errors None without truth)."""
     success = np.asarray(success, bool)
     n = len(success)

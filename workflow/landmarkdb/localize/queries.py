@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..render.capture import cameras_table
-from ..dataset import POSES_SCHEMA, image_files
+from ..dataset import POSES_CSV_SCHEMA, image_files
 from ..errors import InputError
 
 RIG, SINGLE = "rig", "single"
@@ -102,7 +102,7 @@ def query_plan(preset: dict, params: QueryPlanParams) -> tuple[pa.Table, pa.Tabl
     xy = free_positions(rng, n, sampling_area(preset), preset["obstacles"], params.clearance_m)
     base = rng.uniform(0.0, 360.0, n)
     cells = nearest_cells(preset, xy)
-    rows: dict[str, list] = {c: [] for c in POSES_SCHEMA.names}
+    rows: dict[str, list] = {c: [] for c in POSES_CSV_SCHEMA.names}
     views: dict[str, list] = {c: [] for c in ("image", "pose", "centre", "yaw", "pitch", "roll", "gain")}
     for q in range(n):
         rig = q < params.poses
@@ -113,12 +113,12 @@ def query_plan(preset: dict, params: QueryPlanParams) -> tuple[pa.Table, pa.Tabl
             yaw = nominal + (rng.normal(0.0, jit["yaw_deg"]) if rig and k > 0 else 0.0)
             pitch, roll = rng.normal(0.0, jit["tilt_deg"], 2)
             gain = float(np.clip(1.0 + rng.normal(0.0, expo["gain_sigma"]), 0.5, 1.5))
-            for key, val in zip(POSES_SCHEMA.names, (name, q, int(cells[q, 0]), int(cells[q, 1]),
+            for key, val in zip(POSES_CSV_SCHEMA.names, (name, q, int(cells[q, 0]), int(cells[q, 1]),
                                                      float(xy[q, 0]), float(xy[q, 1]), float(nominal))):
                 rows[key].append(val)
             for key, val in zip(views, (name, q, centre, yaw, pitch, roll, gain)):
                 views[key].append(val)
-    return pa.table(rows, schema=POSES_SCHEMA), cameras_table(**views)
+    return pa.table(rows, schema=POSES_CSV_SCHEMA), cameras_table(**views)
 
 
 @dataclass(frozen=True)

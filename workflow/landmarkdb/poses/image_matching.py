@@ -81,7 +81,7 @@ def _mutual_ratio(d2: np.ndarray, ratio: float) -> tuple[np.ndarray, np.ndarray]
     return ia[ok].astype(np.int64), ib[ok].astype(np.int64)
 
 
-def match_pairs(a: np.ndarray, b: np.ndarray, descriptors: list[np.ndarray], ratio: float,
+def match_image_pairs(a: np.ndarray, b: np.ndarray, descriptors: list[np.ndarray], ratio: float,
                 threads: int = 1) -> Correspondences:
     """Descriptor matches of the image pairs (a[k], b[k]); descriptors[i] (N_i, d) of image i,
     indexed by keypoint. Pairs keep their order, including those without a match.
@@ -173,7 +173,7 @@ def pair_correspondences(image: np.ndarray, keypoint: np.ndarray, klass: np.ndar
     classes = class_correspondences(image, keypoint, klass, pose_of_image, min_correspondences, 0)
     a, b = overlapping_pairs(pose_of_image, xy, yaw_deg, radius_m=radius_m,
                              max_yaw_deg=max_yaw_deg)
-    direct = match_pairs(a, b, descriptors, ratio, threads)
+    direct = match_image_pairs(a, b, descriptors, ratio, threads)
     return select_pairs(merge(classes, direct), len(pose_of_image), min_correspondences,
                         max_partners)
 

@@ -61,7 +61,7 @@ class RotationFit:
     iterations: int
 
 
-def largest_component(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+def largest_pose_component(n: int, i: np.ndarray, j: np.ndarray) -> np.ndarray:
     """Boolean mask of the cameras in the largest connected component of the pairs (i, j)."""
     if len(i) == 0:
         return np.zeros(n, dtype=bool)
@@ -261,7 +261,7 @@ def _refine_component(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w:
                       kept: np.ndarray, q: np.ndarray, tol: float, max_iterations: int
                       ) -> tuple[np.ndarray, np.ndarray, int]:
     """Refine q (warm start) on the largest component of the kept pairs; NaN elsewhere."""
-    comp = largest_component(n, i[kept], j[kept]) & np.all(np.isfinite(q), axis=1)
+    comp = largest_pose_component(n, i[kept], j[kept]) & np.all(np.isfinite(q), axis=1)
     use = kept & comp[i] & comp[j]
     out = np.full((n, 4), np.nan)
     if not np.any(use):
@@ -299,7 +299,7 @@ def fit_rotations(n: int, i: np.ndarray, j: np.ndarray, q_ij: np.ndarray, w: np.
     fixed = np.zeros(len(i), dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
     group = np.arange(len(i)) if group is None else np.asarray(group, dtype=np.int64)
     thresholds = [max_residual_deg * 2.0**k for k in reversed(range(robust_rounds))]
-    comp = largest_component(n, i, j)
+    comp = largest_pose_component(n, i, j)
     root = int(np.argmax(comp))
     q = consensus_guess(n, i, j, q_ij, w, root, thresholds[0])
     kept = fixed | _best_in_group(residuals_deg(q, i, j, q_ij), group, thresholds[0])

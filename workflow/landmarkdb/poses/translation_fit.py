@@ -44,7 +44,7 @@ from scipy.linalg import eigh
 from scipy.sparse.linalg import LinearOperator, eigsh, splu
 from scipy.spatial.transform import Rotation
 
-from .rotation_fit import largest_component
+from .rotation_fit import largest_pose_component
 
 _DENSE_MAGNITUDES = 100  # systems of at most this many pairs are solved densely
 _VARIANCE_ROUNDS = 10  # at most this many solves to rescale the direction weights (prior only)
@@ -227,10 +227,10 @@ def fit_positions(n: int, u: np.ndarray, v: np.ndarray, T: np.ndarray, w: np.nda
     thresholds = [max_residual_deg * 2.0**k for k in reversed(range(robust_rounds))]
     kept = np.all(np.isfinite(T), axis=1)
     pos, a, ratio = np.full((n, 3), np.nan), np.full(len(u), np.nan), float("nan")
-    connected = largest_component(n, u[kept], v[kept])
+    connected = largest_pose_component(n, u[kept], v[kept])
     nodes = rigid = np.zeros(n, dtype=bool)
     for k in range(2 * robust_rounds + 1):
-        comp = largest_component(n, u[kept], v[kept])
+        comp = largest_pose_component(n, u[kept], v[kept])
         inner = kept & comp[u] & comp[v]
         if not inner.any():
             nodes = rigid = np.zeros(n, dtype=bool)

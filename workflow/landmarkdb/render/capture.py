@@ -11,7 +11,7 @@ import pyarrow as pa
 from scipy.spatial.transform import Rotation
 
 from ..camera import world_from_cam
-from ..dataset import POSES_SCHEMA
+from ..dataset import POSES_CSV_SCHEMA
 
 CAMERA_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
                   "center_z", "yaw_deg", "pitch_deg", "roll_deg", "gain")
@@ -34,7 +34,7 @@ def plan(preset: dict) -> tuple[pa.Table, pa.Table]:
     z0 = float(preset["camera"]["height_m"])
     rng = np.random.default_rng([int(preset["seed"]), 1])
 
-    rows: dict[str, list] = {c: [] for c in POSES_SCHEMA.names}
+    rows: dict[str, list] = {c: [] for c in POSES_CSV_SCHEMA.names}
     views: dict[str, list] = {c: [] for c in ("image", "pose", "centre", "yaw", "pitch", "roll", "gain")}
     for j in range(ny):
         for i in range(nx):
@@ -46,11 +46,11 @@ def plan(preset: dict) -> tuple[pa.Table, pa.Table]:
                 yaw = h + rng.normal(0.0, jit["yaw_deg"])
                 pitch, roll = rng.normal(0.0, jit["tilt_deg"], 2)
                 gain = float(np.clip(1.0 + rng.normal(0.0, expo["gain_sigma"]), 0.5, 1.5))
-                for key, val in zip(POSES_SCHEMA.names, (name, pose, i, j, x, y, h % 360)):
+                for key, val in zip(POSES_CSV_SCHEMA.names, (name, pose, i, j, x, y, h % 360)):
                     rows[key].append(val)
                 for key, val in zip(views, (name, pose, centre, yaw, pitch, roll, gain)):
                     views[key].append(val)
-    return pa.table(rows, schema=POSES_SCHEMA), cameras_table(**views)
+    return pa.table(rows, schema=POSES_CSV_SCHEMA), cameras_table(**views)
 
 
 def cameras_table(image: list[str], pose: list[int], centre: list[np.ndarray], yaw: list[float],

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from landmarkdb.decomposition import (ALGORITHMS, bound_holes, eliminate_redundant, expand,
-                                      largest_hole, shrink_visibility)
+from landmarkdb.decomposition import (ALGORITHMS, SolverParams, bound_holes, eliminate_redundant,
+                                      expand, largest_hole, shrink_visibility)
 from landmarkdb.simulator.runs import algorithm_rng, warm_up
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
 
@@ -33,6 +33,7 @@ def main() -> None:
     args = ap.parse_args()
     sim = yaml.safe_load((ROOT / "config.yaml").read_text())["simulate"]
     k, eps, algorithms = sim["k"], sim["eps"], sim["algorithms"]
+    solver = SolverParams(phi=sim["phi"])
     warm_up(algorithms, k, eps)
     print("| setting | delta | " + " | ".join(algorithms) + " |")
     print("|---" * (len(algorithms) + 2) + "|")
@@ -45,7 +46,7 @@ def main() -> None:
                 for i, a in enumerate(algorithms):
                     for start, run_delta in (("rule", delta), ("complete", 0)):
                         rng = algorithm_rng(sim["seed"], p.setting, w, i)
-                        dec = eliminate_redundant(ALGORITHMS[a](reduced, k, run_delta, rng),
+                        dec = eliminate_redundant(ALGORITHMS[a](reduced, k, run_delta, rng, solver),
                                                   world.n_poses)
                         dec = expand(world, bound_holes(reduced, dec, k, delta, rng), eps)
                         assert largest_hole(world, dec, k, eps) <= delta

@@ -10,8 +10,8 @@ import scipy.sparse as sp
 from decomposition_worlds import (SET_COVER, as_lists, figure_3_1, figure_3_2, figure_4_1,
                                   path_world, random_world)
 
-from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
-                                      eliminate_redundant)
+from landmarkdb.decomposition import (ALGORITHMS, SolverParams, check_decomposition, coverage,
+                                      decompose, eliminate_redundant)
 from landmarkdb.decomposition import _cover
 from landmarkdb.errors import InputError
 from landmarkdb.world import Decomposition, World
@@ -145,10 +145,22 @@ def test_b2_purge_removes_a_region_made_redundant():
     # feature 0 (poses 1-4) is taken first; 1 and 2 then cover the ends, leaving 0 redundant
     world = path_world([{1}, {0, 1}, {0, 1}, {0, 2}, {0, 2}, {2}])
     rng = np.random.default_rng(0)
-    assert len(ALGORITHMS["B.1"](world, 1, 0, rng)) == 3
-    b2 = ALGORITHMS["B.2"](world, 1, 0, rng)
+    assert len(ALGORITHMS["B.1"](world, 1, 0, rng, SolverParams())) == 3
+    b2 = ALGORITHMS["B.2"](world, 1, 0, rng, SolverParams())
     assert sorted(r.tolist() for r in b2.regions) == [[0, 1, 2], [3, 4, 5]]
-    assert len(eliminate_redundant(ALGORITHMS["B.1"](world, 1, 0, rng), 6)) == 2
+    assert len(eliminate_redundant(ALGORITHMS["B.1"](world, 1, 0, rng, SolverParams()), 6)) == 2
+
+
+def test_decompose_runs_c_through_the_registry_with_its_phi(monkeypatch):
+    seen, registered = [], ALGORITHMS["C"]
+
+    def recording(world, k, delta, rng, params):
+        seen.append(params)
+        return registered(world, k, delta, rng, params)
+
+    monkeypatch.setitem(ALGORITHMS, "C", recording)
+    decompose(figure_3_2(), "C", k=2, phi=0.5)
+    assert seen == [SolverParams(phi=0.5)]
 
 
 def test_purge_returns_lost_poses_to_u():

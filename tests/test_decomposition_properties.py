@@ -7,8 +7,8 @@ from decomposition_worlds import worlds
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from landmarkdb.decomposition import (ALGORITHMS, HOLE_MODES, check_decomposition, coverage,
-                                      decompose, eliminate_redundant, largest_hole)
+from landmarkdb.decomposition import (ALGORITHMS, HOLE_MODES, SolverParams, check_decomposition,
+                                      coverage, decompose, eliminate_redundant, largest_hole)
 
 
 @settings(max_examples=40, deadline=None)
@@ -29,14 +29,14 @@ def test_every_algorithm_gives_a_valid_decomposition(world, k, eps, delta, seed)
 @settings(max_examples=25, deadline=None)
 @given(world=worlds(), k=st.integers(1, 4), delta=st.integers(0, 3), seed=st.integers(0, 2**16))
 def test_b2_is_already_minimal(world, k, delta, seed):
-    dec = ALGORITHMS["B.2"](world, k, delta, np.random.default_rng(seed))
+    dec = ALGORITHMS["B.2"](world, k, delta, np.random.default_rng(seed), SolverParams())
     assert len(eliminate_redundant(dec, world.n_poses)) == len(dec)
 
 
 @settings(max_examples=25, deadline=None)
 @given(world=worlds(), k=st.integers(1, 4), seed=st.integers(0, 2**16))
 def test_redundancy_elimination_keeps_coverage_and_leaves_a_minimal_cover(world, k, seed):
-    raw = ALGORITHMS["A.3"](world, k, 0, np.random.default_rng(seed))
+    raw = ALGORITHMS["A.3"](world, k, 0, np.random.default_rng(seed), SolverParams())
     dec = eliminate_redundant(raw, world.n_poses)
     assert coverage(world, dec, k) == coverage(world, raw, k) == 1.0
     count = np.zeros(world.n_poses, dtype=int)

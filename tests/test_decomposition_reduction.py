@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import connected_components
 
-from landmarkdb.decomposition import (ALGORITHMS, area, common_features, components,
+from landmarkdb.decomposition import (ALGORITHMS, SolverParams, area, common_features, components,
                                       eliminate_redundant, expand_regions, k_coverable,
                                       shrink_regions, shrink_visibility)
 from landmarkdb.decomposition.incidence import Incidence
@@ -66,7 +66,7 @@ def test_round_trip_expanded_solution_is_eps_overlapping_with_same_landmarks(wor
     """Theorem 4.2: a 0-solution of the reduced instance expands to an ε-solution; Lemma 4.3's
     identity common(R') = ∩_{v ∈ R} F̃_v holds for every region."""
     reduced = shrink_visibility(world, eps)
-    dec = eliminate_redundant(ALGORITHMS["B.1"](reduced, k, 0, np.random.default_rng(seed)),
+    dec = eliminate_redundant(ALGORITHMS["B.1"](reduced, k, 0, np.random.default_rng(seed), SolverParams()),
                               world.n_poses)
     inc, inc_red = Incidence.from_world(world), Incidence.from_world(reduced)
     balls = _balls(world, eps)

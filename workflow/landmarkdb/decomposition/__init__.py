@@ -27,11 +27,12 @@ from .coverage import coverage, k_coverable
 from .driver import ALGORITHMS, Algorithm, decompose, expand
 from .holes import HOLE_MODES, bound_holes, hole_components, largest_hole
 from .incidence import Incidence, area, common_features, components
+from .params import SolverParams
 from .reduction import eps_covered, expand_regions, shrink_regions, shrink_visibility
 from .redundancy import eliminate_redundant
 
 __all__ = [
-    "ALGORITHMS", "Algorithm", "HOLE_MODES", "Incidence", "area", "bound_holes",
+    "ALGORITHMS", "Algorithm", "HOLE_MODES", "Incidence", "SolverParams", "area", "bound_holes",
     "check_decomposition", "common_features", "components", "coverage", "decompose",
     "eliminate_redundant", "eps_covered", "expand", "expand_regions", "hole_components",
     "k_coverable", "largest_hole", "shrink_regions", "shrink_visibility",

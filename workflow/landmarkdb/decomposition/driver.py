@@ -12,8 +12,10 @@ then prune); the result's
 "thesis" applies the thesis's ACCEPT rule at δ; hole groups found on the reduced instance are kept
 for the poses that the expanded regions still leave without an ε-ball inside a region.
 
-``ALGORITHMS`` maps a name to ``fn(world, k, delta, rng) -> Decomposition`` solving the
-0-instance ``world``; other solvers (e.g. an exact MILP) can be registered beside the thesis's six.
+``ALGORITHMS`` maps a name to ``fn(world, k, delta, rng, params) -> Decomposition`` solving the
+0-instance ``world``; ``params`` (``SolverParams``) carries the algorithm-specific parameters (C's
+``phi``), so that ``decompose`` runs every algorithm through the registry. Other solvers (e.g. an
+exact MILP) can be registered beside the thesis's six.
 """
 
 from __future__ import annotations
@@ -28,21 +30,27 @@ from ..world import Decomposition, World
 from .growing import grow
 from .holes import bound_holes, check_holes, hole_components
 from .ours import sc_ls
-from .params import as_rng, check_delta, check_eps, check_k, check_phi
+from .params import SolverParams, as_rng, check_delta, check_eps, check_k, check_phi
 from .reduction import eps_covered, expand_regions, shrink_visibility
 from .redundancy import eliminate_redundant
 from .shrinking import shrink_b, shrink_c
 
-Algorithm = Callable[[World, int, int, np.random.Generator], Decomposition]
+Algorithm = Callable[[World, int, int, np.random.Generator, SolverParams], Decomposition]
+
+
+def _without_params(solve: Callable[[World, int, int, np.random.Generator], Decomposition]) -> Algorithm:
+    """A registry entry for a solver that reads none of the ``SolverParams``."""
+    return lambda world, k, delta, rng, params: solve(world, k, delta, rng)
+
 
 ALGORITHMS: dict[str, Algorithm] = {
-    "A.1": partial(grow, rule="A.1"),
-    "A.2": partial(grow, rule="A.2"),
-    "A.3": partial(grow, rule="A.3"),
-    "B.1": partial(shrink_b, purge=False),
-    "B.2": partial(shrink_b, purge=True),
-    "C": partial(shrink_c, phi=0.85),
-    "SC+LS": sc_ls,  # ours, not the thesis's (see ``ours``)
+    "A.1": _without_params(partial(grow, rule="A.1")),
+    "A.2": _without_params(partial(grow, rule="A.2")),
+    "A.3": _without_params(partial(grow, rule="A.3")),
+    "B.1": _without_params(partial(shrink_b, purge=False)),
+    "B.2": _without_params(partial(shrink_b, purge=True)),
+    "C": lambda world, k, delta, rng, params: shrink_c(world, k, delta, rng, phi=params.phi),
+    "SC+LS": _without_params(sc_ls),  # ours, not the thesis's (see ``ours``)
 }
 
 
@@ -58,15 +66,13 @@ def decompose(
 ) -> Decomposition:
     """An ε-overlapping decomposition of the k-coverable poses with k-feature landmarks.
 
-    ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is used by "C" only;
-    ``holes`` is "bounded" or "thesis" (module docstring).
+    ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is checked for every
+    algorithm and used by "C" only; ``holes`` is "bounded" or "thesis" (module docstring).
     """
     if algorithm not in ALGORITHMS:
         raise InputError("algorithm", f"unknown {algorithm!r}; choose from {', '.join(ALGORITHMS)}")
     k, eps, delta = check_k(k), check_eps(eps), check_delta(delta)
-    solve = ALGORITHMS[algorithm]
-    if algorithm == "C":
-        solve = partial(shrink_c, phi=check_phi(phi))
+    solve = partial(ALGORITHMS[algorithm], params=SolverParams(phi=check_phi(phi)))
     holes = check_holes(holes)
     rng = as_rng(rng)
     reduced = shrink_visibility(world, eps)

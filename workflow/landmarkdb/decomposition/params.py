@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import InputError
@@ -33,6 +35,13 @@ def check_phi(phi: object) -> float:
     if isinstance(phi, bool) or not isinstance(phi, (int, float, np.floating)) or not 0 < phi <= 1:
         raise InputError("phi", f"must be a number in (0, 1], got {phi!r}")
     return float(phi)
+
+
+@dataclass(frozen=True)
+class SolverParams:
+    """The algorithm-specific parameters a registered solver may read (``driver.ALGORITHMS``)."""
+
+    phi: float = 0.85  # Algorithm C's fraction of unassigned poses in a ball (check_phi)
 
 
 def as_rng(rng: np.random.Generator | int | None) -> np.random.Generator:

@@ -44,7 +44,7 @@ def main() -> None:
     pose_ids, adj = pose_graph(poses, args.connectivity)
     feats = read_parquet(d / "features.parquet", columns=["image", "x", "y", "size", "angle", "descriptor"])
     image = feats.column("image").to_numpy(zero_copy_only=False)
-    fp = feature_poses(image, poses, pose_ids, "features")
+    fp = feature_poses(image, poses, "features")
     desc = descriptor_matrix(feats, "features")
     cams = read_parquet(d / "gt" / "cameras.parquet")
     cam_poses = {n: camera_pose(cams, r) for r, n in enumerate(cams.column("image").to_pylist())}

@@ -35,7 +35,7 @@ import yaml
 
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.poses.colmap import map_database, metric_poses, write_database
-from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
 from landmarkdb.poses.fit import fit_poses
 from landmarkdb.poses.metrics import compare
 from landmarkdb.poses.pairs import PairParams, compute_pairs
@@ -57,7 +57,7 @@ def main() -> None:
     camera = read_camera(data / "camera.yaml")
     names = poses.column("image").to_pylist()
     up = unique_poses(poses)
-    pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
+    pose_index = image_pose_index(poses)
     features = read_parquet(data / "features.parquet",
                             ["image", "keypoint", "x", "y", "descriptor"])
     xy = keypoint_xy(features, names, "features.parquet")

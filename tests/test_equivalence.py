@@ -84,7 +84,7 @@ def test_features_of_several_images_of_one_pose_form_its_panorama():
     pose_ids, adj = pose_graph(poses, 4)
     assert pose_ids.tolist() == [7, 9] and adj.toarray().tolist() == [[False, True], [True, False]]
     # the same-looking feature in both images of pose 7 and once in pose 9
-    fp = feature_poses(np.array(["a0", "a1", "b0"], dtype=object), poses, pose_ids, "features")
+    fp = feature_poses(np.array(["a0", "a1", "b0"], dtype=object), poses, "features")
     assert fp.tolist() == [0, 0, 1]
     desc = np.array([[50], [50], [51]], np.uint8)
     m = eq.match_class_pairs(desc, fp, 2, pairs_within(adj, 1), tau=10)
@@ -94,7 +94,7 @@ def test_features_of_several_images_of_one_pose_form_its_panorama():
     assert m.mutual.tolist() == [[0, 2]] and m.one_way.tolist() == [[1, 2]]
     assert (c.class_id == -1).all()
     with pytest.raises(InputError, match="not in poses.csv"):
-        feature_poses(np.array(["zz"], dtype=object), poses, pose_ids, "features")
+        feature_poses(np.array(["zz"], dtype=object), poses, "features")
 
 
 # --- oracles --------------------------------------------------------------------------------

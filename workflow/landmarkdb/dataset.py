@@ -306,6 +306,12 @@ def unique_poses(table: pa.Table) -> dict[str, np.ndarray]:
     }
 
 
+def image_pose_index(table: pa.Table) -> np.ndarray:
+    """Each row's (image's) pose as an index into the sorted pose ids of :func:`unique_poses`: the
+    one image -> pose index of every stage."""
+    return np.unique(np.asarray(table.column("pose")), return_inverse=True)[1]
+
+
 class _CameraLoader(yaml.SafeLoader):
     """Safe YAML loading for camera.yaml: duplicate keys are errors, and numbers in exponent
     notation without a dot (``1e+308``, YAML 1.2) are floats, as a user means them."""

@@ -7,9 +7,9 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.geometry import consistent_classes, level_check_verdict
-from landmarkdb.classes.tables import (classes_table, feature_image_rows, image_poses,
-                                       matches_from_table, pose_graph, visibility_table)
-from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.classes.tables import (classes_table, feature_image_rows, matches_from_table,
+                                       pose_graph, visibility_table)
+from landmarkdb.dataset import image_pose_index, read_camera, read_poses
 from landmarkdb.classes.equivalence import Matches, classes_summary, equivalence_classes, visibility_pairs
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
@@ -23,7 +23,7 @@ def main(snakemake):
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size"])
     rows = feature_image_rows(features.column("image").to_numpy(zero_copy_only=False), poses,
                               inp.features)
-    feature_pose = image_poses(poses, pose_ids)[rows]
+    feature_pose = image_pose_index(poses)[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
     classes = equivalence_classes(feature_pose, matches)
     geo, verdict = par.geometry, None

@@ -20,7 +20,7 @@ def main(snakemake):
     features = read_parquet(inp.features, ["image", "descriptor"], FEATURES_SCHEMA)
     descriptors = descriptor_matrix(features, inp.features)
     feature_pose = feature_poses(features.column("image").to_numpy(zero_copy_only=False), poses,
-                                 pose_ids, inp.features)
+                                 inp.features)
     pairs = pairs_within(adjacency, int(par.eps))
     _, offsets = pose_offsets(feature_pose, len(pose_ids))
     mine = pairs[split_pairs(pairs, pair_cost(pairs, offsets), int(par.blocks))[block]]

@@ -19,7 +19,7 @@ from landmarkdb.render.scene import load_scene
 def main(snakemake):
     inp, par = snakemake.input, snakemake.params
     poses = read_poses(inp.poses, par.snap)
-    pose_ids, adjacency = pose_graph(poses, int(par.connectivity), PositionGraph(**par.graph) if par.graph else None)
+    _, adjacency = pose_graph(poses, int(par.connectivity), PositionGraph(**par.graph) if par.graph else None)
     features = read_parquet(inp.features, columns=["image", "keypoint", "x", "y", "size", "angle"])
     classes = read_parquet(inp.classes, columns=["image", "keypoint", "class"])
     if not (classes.column("image").equals(features.column("image"))
@@ -28,7 +28,7 @@ def main(snakemake):
     cameras = read_parquet(inp.cameras)
     names = cameras.column("image").to_pylist()
     image = features.column("image").to_numpy(zero_copy_only=False)
-    feature_pose = feature_poses(image, poses, pose_ids, inp.features)
+    feature_pose = feature_poses(image, poses, inp.features)
     cam_poses = {name: camera_pose(cameras, row) for row, name in enumerate(names)}
     missing = set(np.unique(image)) - set(cam_poses)
     if missing:

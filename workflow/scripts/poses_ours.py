@@ -7,7 +7,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.poses.fit import fit_poses
 from landmarkdb.poses.tables import poses_table, read_pairs
@@ -19,7 +19,7 @@ def main(snakemake):
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
     up = unique_poses(poses)
-    pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
+    pose_index = image_pose_index(poses)
     pairs = read_pairs(read_parquet(inp.pairs), names, inp.pairs)
     rotation = dict(par.rotation)
     heading_sigma = rotation.pop("heading_sigma_deg")

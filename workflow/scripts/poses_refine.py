@@ -7,7 +7,7 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import read_camera, read_poses, unique_poses
+from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.poses.refine import RefineParams, refine_poses
 from landmarkdb.poses.tables import (keypoint_xy, poses_table, read_method, read_pair_inliers,
@@ -21,7 +21,7 @@ def main(snakemake):
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
     up = unique_poses(poses)
-    pose_index = np.searchsorted(up["pose"], np.asarray(poses.column("pose")))
+    pose_index = image_pose_index(poses)
     ours = read_parquet(inp.ours)
     q, c, registered = read_method(ours, names, inp.ours)
     reason = read_reason(ours, names, inp.ours)

@@ -1,8 +1,5 @@
 """Snakemake script of rules tracking_database and tracking_odometry: every tracker on one
-trajectory, with one landmark database (or odometry alone)."""
-
-import time
-from dataclasses import replace
+trajectory, with one landmark database (or odometry alone; the trackers: ``tracking.run``)."""
 
 import cv2
 import numpy as np
@@ -14,13 +11,11 @@ from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.localize import (LandmarkDatabase, LocalizeParams, Regions, full_database,
                                  region_database)
 from landmarkdb.localize.tables import camera_height, read_query_features
-from landmarkdb.logs import log, progress
-from landmarkdb.tracking import Observation, Rig
-from landmarkdb.tracking.frames import observe
+from landmarkdb.logs import log
+from landmarkdb.tracking import Rig
 from landmarkdb.tracking.protocol import kidnap_sequence
 from landmarkdb.tracking.recording import read_recording
-from landmarkdb.tracking.run import (FrameMatches, run_dead_reckoning, run_ekf, run_mcl,
-                                     run_single_frame)
+from landmarkdb.tracking.run import match_frames, run_dead_reckoning, run_trackers
 from landmarkdb.tracking.settings import TrackingSettings, dataset_floor, preset_floor
 from landmarkdb.tracking.tables import SECONDS_MEANING, track_table
 
@@ -68,42 +63,21 @@ def track(snakemake):
     frames = read_query_features(inp.features, images, np.asarray(rec.offsets_deg)[cams],
                                  np.asarray(rec.images.column("frame")), len(rec.truth))
     frame_cams = [cams[np.asarray(rec.images.column("frame")) == f] for f in range(len(rec.truth))]
-    ratio = float(loc["localizer"]["ratio"])
-    observations, seconds = [], np.zeros((len(frames), len(rec.offsets_deg)))
-    for f in progress(range(len(frames)), len(frames), f"match {wc.database}"):
-        parts = []
-        for q, cam in zip(range(len(frame_cams[f])), frame_cams[f]):
-            start = time.process_time()
-            parts.append(observe(db, [frames[f].keypoints[q]], [frames[f].descriptors[q]], [int(cam)], ratio))
-            seconds[f, cam] = time.process_time() - start
-        observations.append(Observation.concat(parts))
-    data = FrameMatches(observations, seconds)
+    data = match_frames(db, frames, frame_cams, len(rec.offsets_deg), float(loc["localizer"]["ratio"]))
     if par.floor_preset is not None:
         floor = preset_floor(par.floor_preset, par.tracking["floor"],
                              par.tracking["trajectories"][wc.dataset]["margin_m"])
     else:
         up = unique_poses(read_poses(inp.poses, par.snap))
         floor = dataset_floor(np.c_[up["x"], up["y"]], par.tracking["floor"])
-    forward = int(np.argmin(np.abs(((np.asarray(rec.offsets_deg) + 180) % 360) - 180)))
     database = {"name": db.name, "landmarks": db.n_points, "descriptors": db.n_descriptors, "bytes": db.nbytes}
-    s = settings
-    for camera_set, cam_idx in (("rig", np.arange(len(rec.offsets_deg))), ("forward", np.array([forward]))):
-        tracks = {
-            "mcl": run_mcl(seq, data, cam_idx, rig, floor, s.noise, s.mcl, s.hypotheses,
-                           np.random.default_rng([*salt, 1])),
-            "ekf-active": run_ekf(seq, data, cam_idx, rig, s.noise, s.ekf, s.hypotheses, s.mcl.likelihood,
-                                  np.random.default_rng([*salt, 2])),
-            "ekf-all": run_ekf(seq, data, cam_idx, rig, s.noise, replace(s.ekf, measurements=0),
-                               s.hypotheses, s.mcl.likelihood, np.random.default_rng([*salt, 3])),
-            "single": run_single_frame(seq, frames, cam_idx, db, camera, rig.height_m,
-                                       LocalizeParams(**loc["localizer"]), int(loc["seed"])),
-        }
-        for name, track in tracks.items():
-            key = f"{name}_{camera_set}"
-            within = np.isfinite(track.estimate[:, 0])
-            log.info("%s-%s-%s: %d frames, %.0f %% with an estimate, median %.3f s per frame", name,
-                     camera_set, db.name, len(seq.frames), 100 * within.mean(), np.median(track.seconds))
-            write(out[key], f"{name}-{camera_set}-{db.name}", track, {"database": database})
+    tracks = run_trackers(seq, data, frames, db, camera, rig, floor, settings,
+                          LocalizeParams(**loc["localizer"]), int(loc["seed"]), salt)
+    for (name, camera_set), track in tracks.items():
+        within = np.isfinite(track.estimate[:, 0])
+        log.info("%s-%s-%s: %d frames, %.0f %% with an estimate, median %.3f s per frame", name,
+                 camera_set, db.name, len(seq.frames), 100 * within.mean(), np.median(track.seconds))
+        write(out[f"{name}_{camera_set}"], f"{name}-{camera_set}-{db.name}", track, {"database": database})
 
 
 def _empty_database(name):

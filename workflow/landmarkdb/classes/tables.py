@@ -10,7 +10,7 @@ import numpy as np
 import pyarrow as pa
 import scipy.sparse as sp
 
-from ..dataset import unique_poses
+from ..dataset import image_pose_index, unique_poses
 from .equivalence import REASONS, Classes, Matches
 from ..errors import InputError
 from ..features import DESCRIPTOR_SIZE, descriptors
@@ -53,15 +53,10 @@ def feature_image_rows(feature_image: np.ndarray, poses: pa.Table, source: str) 
     return np.array([lookup[n] for n in unique], dtype=np.int64)[inverse]
 
 
-def image_poses(poses: pa.Table, pose_ids: np.ndarray) -> np.ndarray:
-    """Pose index (position in the sorted unique ``pose_ids``) of every row of poses.csv."""
-    return np.searchsorted(pose_ids, np.asarray(poses.column("pose"), dtype=np.int64))
-
-
-def feature_poses(feature_image: np.ndarray, poses: pa.Table, pose_ids: np.ndarray,
-                  source: str) -> np.ndarray:
-    """Pose index of every feature (the panorama of its pose); InputError for unknown images."""
-    return image_poses(poses, pose_ids)[feature_image_rows(feature_image, poses, source)]
+def feature_poses(feature_image: np.ndarray, poses: pa.Table, source: str) -> np.ndarray:
+    """Pose index (into the sorted pose ids of :func:`pose_graph`) of every feature (the panorama
+    of its pose); InputError for unknown images."""
+    return image_pose_index(poses)[feature_image_rows(feature_image, poses, source)]
 
 
 def descriptor_matrix(features: pa.Table, source: str) -> np.ndarray:

@@ -14,6 +14,7 @@ import numpy as np
 import pyarrow as pa
 
 from ..camera import Camera
+from ..dataset import image_pose_index
 from ..logs import log
 from .image_matching import match_radius_m, pair_correspondences
 from .motion import Correspondences, PairEstimates, estimate_pairs
@@ -57,7 +58,7 @@ def compute_pairs(poses: pa.Table, camera: Camera, features: pa.Table, classes: 
     ``sources`` name the two inputs in error messages.
     """
     names = poses.column("image").to_pylist()
-    pose_index = np.unique(np.asarray(poses.column("pose")), return_inverse=True)[1]
+    pose_index = image_pose_index(poses)
     xy = keypoint_xy(features, names, sources[0])
     descriptors = keypoint_descriptors(features, names, sources[0])
     img, kp, cls = class_rows(classes, names, sources[1])

@@ -10,20 +10,22 @@ neighbours; the stage runs its trackers on one thread, so CPU time is time on on
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import ekf as ekf_mod
 from ..camera import Camera
 from ..localize import LandmarkDatabase, LocalizeParams, Query, localize_full, localize_regions
+from ..logs import progress
 from .floor import FreeFloor
-from .frames import pair_hypotheses
+from .frames import observe, pair_hypotheses
 from .geometry import Rig
 from .mcl import MCL, MCLParams
 from .motion import OdometryNoise, dead_reckoning
 from .observation import LikelihoodParams, Observation, log_likelihood
 from .protocol import Sequence
+from .settings import TrackingSettings
 
 
 @dataclass(frozen=True)
@@ -126,3 +128,42 @@ def run_single_frame(seq: Sequence, frames: list[Query], cams: np.ndarray, db: L
         if est.success:
             out.estimate[t] = [est.x, est.y, np.radians(est.yaw_deg)]
     return out
+
+
+def match_frames(db: LandmarkDatabase, frames: list[Query], frame_cams: list[np.ndarray], n_cams: int,
+                 ratio: float) -> FrameMatches:
+    """Every recorded frame matched once against ``db``, each rig camera's image timed on its own
+    (CPU seconds); ``frame_cams[f]`` are the rig cameras of frame f's images, in query order."""
+    observations, seconds = [], np.zeros((len(frames), n_cams))
+    for f in progress(range(len(frames)), len(frames), f"match {db.name}"):
+        parts = []
+        for q, cam in zip(range(len(frame_cams[f])), frame_cams[f]):
+            start = time.process_time()
+            parts.append(observe(db, [frames[f].keypoints[q]], [frames[f].descriptors[q]], [int(cam)], ratio))
+            seconds[f, cam] = time.process_time() - start
+        observations.append(Observation.concat(parts))
+    return FrameMatches(observations, seconds)
+
+
+def run_trackers(seq: Sequence, data: FrameMatches, frames: list[Query], db: LandmarkDatabase,
+                 camera: Camera, rig: Rig, floor: FreeFloor, settings: TrackingSettings,
+                 localizer: LocalizeParams, localize_seed: int, salt: list[int]
+                 ) -> dict[tuple[str, str], Track]:
+    """Every tracker (mcl, ekf-active, ekf-all, single) with the whole rig and with the forward
+    camera alone (the one nearest heading 0), by (tracker, "rig" | "forward"); each filter draws
+    from ``default_rng([*salt, i])``."""
+    forward = int(np.argmin(np.abs(((np.asarray(rig.offsets_deg) + 180) % 360) - 180)))
+    s = settings
+    tracks = {}
+    for camera_set, cam_idx in (("rig", np.arange(len(rig.offsets_deg))), ("forward", np.array([forward]))):
+        tracks |= {
+            ("mcl", camera_set): run_mcl(seq, data, cam_idx, rig, floor, s.noise, s.mcl, s.hypotheses,
+                                         np.random.default_rng([*salt, 1])),
+            ("ekf-active", camera_set): run_ekf(seq, data, cam_idx, rig, s.noise, s.ekf, s.hypotheses,
+                                                s.mcl.likelihood, np.random.default_rng([*salt, 2])),
+            ("ekf-all", camera_set): run_ekf(seq, data, cam_idx, rig, s.noise, replace(s.ekf, measurements=0),
+                                             s.hypotheses, s.mcl.likelihood, np.random.default_rng([*salt, 3])),
+            ("single", camera_set): run_single_frame(seq, frames, cam_idx, db, camera, rig.height_m,
+                                                     localizer, localize_seed),
+        }
+    return tracks

@@ -1,0 +1,145 @@
+"""The localize stage composed: every method of one job, from its databases to its estimates.
+
+``localize_full`` job: the full database and the nearest database pose (:func:`run_full`).
+``localize_setting`` job (one region setting, :func:`run_setting`): the region database, kidnapped
+(no prior) and on-line (previous query's region first, queries along a nearest-neighbour path),
+and the same-budget baselines K-cover, random and summarization ILP with as many points as the
+region database, localized like the full database. Every database is built once per job from the
+shared inputs (members.parquet, points.parquet); each query's RANSAC draws from its own generator
+``[seed, salt, query]``, so a method's estimates do not depend on the order methods run in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pyarrow as pa
+
+from ..camera import Camera
+from ..logs import progress
+from .database import LandmarkDatabase, full_database, image_poses, region_database, subset, visibility_rows
+from .localizer import Estimate, LocalizeParams, Query, localize_full, localize_regions, nearest_pose
+from .queries import QuerySet, path_order
+from .selection import k_cover, random_subset, summarization_ilp
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """What shapes an estimate (config.yaml ``localize``: descriptors, seed, ilp_node_limit,
+    localizer)."""
+
+    descriptors: str
+    seed: int
+    ilp_node_limit: int
+    localizer: LocalizeParams
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> RunParams:
+        return cls(cfg["descriptors"], int(cfg["seed"]), int(cfg["ilp_node_limit"]),
+                   LocalizeParams(**cfg["localizer"]))
+
+
+@dataclass(frozen=True)
+class Scene:
+    """The queries of a job and what every localizer needs besides a database."""
+
+    queries: QuerySet
+    query_list: list[Query]
+    camera: Camera
+    height: float  # the database cameras' height (localize.tables.camera_height)
+    nearest: np.ndarray  # pose id of the database pose nearest each query (-1 without truth)
+
+
+@dataclass(frozen=True)
+class MethodRun:
+    """One method's database and estimates (query order); ``region_has_nearest`` per query for
+    region databases (None where it does not apply)."""
+
+    name: str
+    db: LandmarkDatabase
+    estimates: list[Estimate]
+    region_has_nearest: list[bool | None]
+
+
+def _rng(seed: int, q: int, salt: int) -> np.random.Generator:
+    return np.random.default_rng([seed, salt, q])
+
+
+def _run(name: str, db: LandmarkDatabase, solve: Callable, n: int) -> list[Estimate]:
+    return [solve(db, q) for q in progress(range(n), n, name)]
+
+
+def _method(name: str, db: LandmarkDatabase, estimates: list[Estimate], scene: Scene,
+            region_db: LandmarkDatabase | None = None) -> MethodRun:
+    hit = [None] * len(estimates)
+    if region_db is not None:
+        nearest = scene.nearest
+        hit = [bool(nearest[q] in region_db.regions.poses[e.region]) if e.region >= 0 and nearest[q] >= 0
+               else None for q, e in enumerate(estimates)]
+    return MethodRun(name, db, estimates, hit)
+
+
+def _full_solver(scene: Scene, params: RunParams) -> Callable:
+    def solve(db, q):
+        return localize_full(db, scene.query_list[q], scene.camera, scene.height, params.localizer,
+                             _rng(params.seed, q, 1))
+    return solve
+
+
+def run_full(points: pa.Table, members: pa.Table, db_poses: pa.Table, scene: Scene,
+             params: RunParams) -> dict[str, MethodRun]:
+    """The ``full`` and ``nearest`` methods (output names of rule localize_full)."""
+    n = len(scene.query_list)
+    full = full_database(points, members, descriptors=params.descriptors, name="full")
+    out = {"full": _method("full", full, _run("full", full, _full_solver(scene, params), n), scene)}
+    # retrieval votes for database images: it needs every member's descriptor and image
+    members_db = full if params.descriptors == "members" else full_database(
+        points, members, descriptors="members", name="nearest")
+    images = image_poses(members_db, db_poses)
+    nearest = _run("nearest", members_db,
+                   lambda db, q: nearest_pose(db, images, scene.query_list[q], params.localizer), n)
+    out["nearest"] = _method("nearest", members_db, nearest, scene)
+    return out
+
+
+def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, points: pa.Table,
+                members: pa.Table, scene: Scene, params: RunParams) -> dict[str, MethodRun]:
+    """The methods of one region setting, by output name of rule localize_setting: regions,
+    online, kcover, random, ilp."""
+    queries, query_list, n_queries = scene.queries, scene.query_list, len(scene.query_list)
+    full = full_database(points, members, descriptors=params.descriptors, name="full")
+    region_db = region_database(landmarks, regions, points, members, descriptors=params.descriptors,
+                                name=setting)
+    kidnapped = _run(setting, region_db, lambda db, q: localize_regions(
+        db, query_list[q], scene.camera, scene.height, params.localizer, _rng(params.seed, q, 2)),
+        n_queries)
+    out = {"regions": _method(f"regions_{setting}", region_db, kidnapped, scene, region_db)}
+
+    # on-line: each protocol's queries along a nearest-neighbour path (file order without truth),
+    # the previous query's chosen region tried first
+    online = [None] * n_queries
+    xy = queries.truth_xy if queries.has_truth else np.c_[np.arange(n_queries), np.zeros(n_queries)]
+    for protocol in sorted(set(queries.protocol)):
+        idx = np.flatnonzero(np.array(queries.protocol) == protocol)
+        prior = None
+        for q in idx[path_order(xy[idx])]:
+            est = localize_regions(region_db, query_list[q], scene.camera, scene.height, params.localizer,
+                                   _rng(params.seed, q, 3), prior)
+            online[q] = est
+            prior = est.region if est.success else None
+    out["online"] = _method(f"online_{setting}", region_db, online, scene, region_db)
+
+    n = region_db.n_points
+    pose, cls = visibility_rows(members, full)
+    choices = {
+        "kcover": lambda: k_cover(pose, cls, n, k),
+        "random": lambda: random_subset(cls, n, np.random.default_rng([params.seed, 4])),
+        "ilp": lambda: summarization_ilp(pose, cls, n, k, params.ilp_node_limit),
+    }
+    for method, choose in choices.items():
+        chosen = choose() if n > 0 else np.zeros(0, np.int64)
+        db = subset(full, chosen, f"{method}_{setting}")
+        out[method] = _method(db.name, db, _run(db.name, db, _full_solver(scene, params), n_queries), scene)
+    return out

@@ -35,11 +35,11 @@ import yaml
 
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.poses.colmap import map_database, metric_poses, write_database
-from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
-from landmarkdb.poses.fit import fit_poses
+from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.poses.fit import FitParams, fit_dataset
 from landmarkdb.poses.metrics import compare
 from landmarkdb.poses.pairs import PairParams, compute_pairs
-from landmarkdb.poses.refine import RefineParams, refine_poses
+from landmarkdb.poses.refine import RefineParams, refine_dataset
 from landmarkdb.poses.tables import keypoint_xy, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -56,8 +56,6 @@ def main() -> None:
     poses = read_poses(data / "poses.csv", config["pose_graph"]["snap_spacing"])
     camera = read_camera(data / "camera.yaml")
     names = poses.column("image").to_pylist()
-    up = unique_poses(poses)
-    pose_index = image_pose_index(poses)
     features = read_parquet(data / "features.parquet",
                             ["image", "keypoint", "x", "y", "descriptor"])
     xy = keypoint_xy(features, names, "features.parquet")
@@ -72,13 +70,10 @@ def main() -> None:
     pairs = compute_pairs(poses, camera, features, classes, PairParams(**p), args.threads)
     corr, est = pairs.corr, pairs.est
     times["ours_matching"], times["ours_pairs"] = pairs.matching_seconds, pairs.seconds
-    rotation = dict(cfg["rotation"])
-    heading = rotation.pop("heading_sigma_deg")
     hyp = est.hypotheses(corr)
     start = time.perf_counter()
-    fit = fit_poses(pose_index, np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
-                    camera.fx, hyp, heading_sigma_deg=heading, rotation=rotation,
-                    translation=cfg["translation"], rng=np.random.default_rng(cfg["seed"]))
+    fit = fit_dataset(poses, camera, hyp, FitParams.from_config(cfg["rotation"], cfg["translation"],
+                                                                cfg["seed"]))
     times["ours_fit"] = time.perf_counter() - start
     rows["ours"] = (fit.q_cam_from_world, fit.centres, fit.registered)
     if cfg["refine"]["enabled"]:
@@ -86,9 +81,8 @@ def main() -> None:
                    for s in (slice(corr.ptr[k], corr.ptr[k + 1]) for k in range(len(corr)))]
         ok = est.weight > 0
         start = time.perf_counter()
-        refined = refine_poses(
-            fit.q_cam_from_world, fit.centres, fit.registered, pose_index, np.c_[up["x"], up["y"]],
-            camera.K, camera.width, camera.height, xy, corr.a[ok], corr.b[ok],
+        refined = refine_dataset(
+            poses, camera, fit.q_cam_from_world, fit.centres, fit.registered, xy, corr.a[ok], corr.b[ok],
             [m for m, keep in zip(inliers, ok) if keep],
             RefineParams(**{k: v for k, v in cfg["refine"].items() if k != "enabled"}))
         times["ours_refine"] = time.perf_counter() - start

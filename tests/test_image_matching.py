@@ -9,7 +9,7 @@ from synthetic_views import make_views
 from landmarkdb.poses.image_matching import (match_image_pairs, merge, mutual_ratio_matches,
                                              overlapping_pairs, pair_correspondences)
 from landmarkdb.poses.motion import Correspondences, estimate_pairs
-from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.fit import RotationParams, TranslationParams, fit_poses
 from landmarkdb.poses.metrics import compare
 
 
@@ -123,10 +123,10 @@ def test_descriptor_matches_alone_register_every_image(views):
     hyp = est.hypotheses(c)
     fit = fit_poses(views.pose_of_image, views.nominal_xy, views.yaw_deg, views.K[0, 0], hyp,
                     heading_sigma_deg=1.5,
-                    rotation=dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,
-                                  max_iterations=50),
-                    translation=dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
-                                     distance_sigma_m=0.05),
+                    rotation=RotationParams(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,
+                                            max_iterations=50),
+                    translation=TranslationParams(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
+                                                  distance_sigma_m=0.05),
                     rng=np.random.default_rng(0))
     m = compare(fit.q_cam_from_world, fit.centres, fit.registered, views.q_cam_from_world,
                 views.centres, np.ones(views.n_images, dtype=bool))

@@ -2,18 +2,21 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from synthetic_views import make_views
 
 from landmarkdb import quaternion as quat
 from landmarkdb.poses.motion import class_correspondences, estimate_pairs
-from landmarkdb.poses.fit import (NO_ROTATION, NOT_RIGID, fit_poses, heading_prior_pairs,
-                                level_world_from_cam)
+from landmarkdb.poses.fit import (NO_ROTATION, NOT_RIGID, RotationParams, TranslationParams, fit_poses,
+                                heading_prior_pairs, level_world_from_cam)
 from landmarkdb.poses.metrics import compare
 
-ROTATION = dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
-TRANSLATION = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0, distance_sigma_m=0.05)
+ROTATION = RotationParams(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
+TRANSLATION = TranslationParams(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
+                                distance_sigma_m=0.05)
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +133,7 @@ def test_directions_alone_leave_the_chain_unregistered_and_say_why(forward_chain
     views, hyp = forward_chain
     result = fit_poses(views.pose_of_image, views.nominal_xy, views.yaw_deg, views.K[0, 0], hyp,
                        heading_sigma_deg=1.5, rotation=ROTATION,
-                       translation=dict(TRANSLATION, distance_sigma_m=0.0),
+                       translation=replace(TRANSLATION, distance_sigma_m=0.0),
                        rng=np.random.default_rng(0))
     assert result.registered.sum() == 2
     assert set(result.reason[~result.registered]) == {NOT_RIGID}

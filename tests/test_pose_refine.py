@@ -7,12 +7,13 @@ import pytest
 from synthetic_views import make_views
 
 from landmarkdb.poses.motion import class_correspondences, estimate_pairs
-from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.fit import RotationParams, TranslationParams, fit_poses
 from landmarkdb.poses.metrics import compare
 from landmarkdb.poses.refine import RefineParams, refine_poses
 
-ROTATION = dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
-TRANSLATION = dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0, distance_sigma_m=0.05)
+ROTATION = RotationParams(max_residual_deg=2.0, robust_rounds=4, tol=1e-10, max_iterations=50)
+TRANSLATION = TranslationParams(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
+                                distance_sigma_m=0.05)
 
 
 @pytest.fixture(scope="module")

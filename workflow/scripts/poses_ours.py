@@ -7,9 +7,9 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
+from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.fit import FitParams, fit_dataset
 from landmarkdb.poses.tables import poses_table, read_pairs
 
 
@@ -18,15 +18,9 @@ def main(snakemake):
     poses = read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"])
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
-    up = unique_poses(poses)
-    pose_index = image_pose_index(poses)
     pairs = read_pairs(read_parquet(inp.pairs), names, inp.pairs)
-    rotation = dict(par.rotation)
-    heading_sigma = rotation.pop("heading_sigma_deg")
     start = time.perf_counter()
-    fit = fit_poses(pose_index, np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
-                    camera.fx, pairs, heading_sigma_deg=heading_sigma, rotation=rotation,
-                    translation=dict(par.translation), rng=np.random.default_rng(par.seed))
+    fit = fit_dataset(poses, camera, pairs, FitParams.from_config(par.rotation, par.translation, par.seed))
     summary = {"fit_seconds": time.perf_counter() - start, **fit.diagnostics}
     log.info("%s", summary)
     pose_ids = np.asarray(poses.column("pose"))

@@ -7,9 +7,9 @@ import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import image_pose_index, read_camera, read_poses, unique_poses
+from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses.refine import RefineParams, refine_poses
+from landmarkdb.poses.refine import RefineParams, refine_dataset
 from landmarkdb.poses.tables import (keypoint_xy, poses_table, read_method, read_pair_inliers,
                                      read_reason)
 
@@ -20,8 +20,6 @@ def main(snakemake):
     poses = read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"])
     camera = read_camera(inp.camera)
     names = poses.column("image").to_pylist()
-    up = unique_poses(poses)
-    pose_index = image_pose_index(poses)
     ours = read_parquet(inp.ours)
     q, c, registered = read_method(ours, names, inp.ours)
     reason = read_reason(ours, names, inp.ours)
@@ -29,8 +27,7 @@ def main(snakemake):
                      inp.features)
     a, b, inliers = read_pair_inliers(read_parquet(inp.pairs), names, inp.pairs)
     start = time.perf_counter()
-    refined = refine_poses(q, c, registered, pose_index, np.c_[up["x"], up["y"]], camera.K,
-                           camera.width, camera.height, xy, a, b, inliers, params)
+    refined = refine_dataset(poses, camera, q, c, registered, xy, a, b, inliers, params)
     summary = {"refine_seconds": time.perf_counter() - start, **refined.diagnostics}
     log.info("%s", summary)
     if summary["images_not_refined"]:

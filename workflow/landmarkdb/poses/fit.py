@@ -33,9 +33,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 
 from .. import quaternion as quat
-from ..camera import level_world_from_cam
+from ..camera import Camera, level_world_from_cam
+from ..dataset import image_pose_index, unique_poses
 from ..alignment import (align_horizontal, levelling_rotation, plane_tilt_deg, tilt_deg,
                         transform_poses)
 from .rotation_fit import fit_rotations
@@ -49,6 +51,43 @@ NOT_RIGID = ("position: directions alone do not fix the pose (parallel direction
              "poses.translation.distance_sigma_m > 0 to use the nominal distances)")
 OUTLIERS = "position: every pair of the pose disagrees with the fit (dropped as outliers)"
 NO_FRAME = "position: fewer than two poses placed, no frame to fit"
+
+
+@dataclass(frozen=True)
+class RotationParams:
+    """The rotation fit's parameters (config.yaml ``poses.rotation`` but the heading prior)."""
+
+    max_residual_deg: float
+    robust_rounds: int
+    tol: float
+    max_iterations: int
+
+
+@dataclass(frozen=True)
+class TranslationParams:
+    """The translation fit's parameters (config.yaml ``poses.translation``)."""
+
+    max_residual_deg: float
+    robust_rounds: int
+    parallel_deg: float
+    distance_sigma_m: float  # 0: directions only (the thesis's fit)
+
+
+@dataclass(frozen=True)
+class FitParams:
+    """Everything our fit reads from config.yaml's ``poses`` section."""
+
+    heading_sigma_deg: float
+    rotation: RotationParams
+    translation: TranslationParams
+    seed: int
+
+    @classmethod
+    def from_config(cls, rotation: dict, translation: dict, seed: int) -> FitParams:
+        """From ``poses.rotation`` (with ``heading_sigma_deg``), ``poses.translation``, ``poses.seed``."""
+        rot = dict(rotation)
+        heading = rot.pop("heading_sigma_deg")
+        return cls(heading, RotationParams(**rot), TranslationParams(**translation), seed)
 
 
 @dataclass(frozen=True)
@@ -76,15 +115,14 @@ def heading_prior_pairs(pose_of_image: np.ndarray, yaw_deg: np.ndarray
 
 def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.ndarray,
               focal_px: float, hypotheses: dict[str, np.ndarray], *, heading_sigma_deg: float,
-              rotation: dict, translation: dict, rng: np.random.Generator) -> PoseFit:
+              rotation: RotationParams, translation: TranslationParams,
+              rng: np.random.Generator) -> PoseFit:
     """Fit all image poses from the pair hypotheses with weight > 0 (plus the heading prior).
 
     pose_of_image (n,) pose index per image; nominal_xy (n_poses, 2) nominal positions (m);
     yaw_deg (n,) nominal headings; hypotheses: one row per motion hypothesis with keys a, b
     (images), pair (id shared by the hypotheses of one pair), homography (bool), q_b_from_a,
-    t_b_from_a, weight (the pair's); rotation: {max_residual_deg, robust_rounds, tol,
-    max_iterations}; translation: {max_residual_deg, robust_rounds, parallel_deg,
-    distance_sigma_m (0 = directions only, the thesis's fit)}.
+    t_b_from_a, weight (the pair's).
     """
     n = len(pose_of_image)
     n_poses = len(nominal_xy)
@@ -100,16 +138,16 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
         prior_q, prior_w = np.zeros((0, 4)), np.zeros(0)
     fixed = np.r_[np.zeros(len(a), dtype=bool), np.ones(len(prior_a), dtype=bool)]
     rot = fit_rotations(n, np.r_[a, prior_a], np.r_[b, prior_b], np.r_[q_ab, prior_q],
-                        np.r_[w, prior_w], max_residual_deg=rotation["max_residual_deg"],
-                        robust_rounds=rotation["robust_rounds"], tol=rotation["tol"],
-                        max_iterations=rotation["max_iterations"], fixed=fixed,
+                        np.r_[w, prior_w], max_residual_deg=rotation.max_residual_deg,
+                        robust_rounds=rotation.robust_rounds, tol=rotation.tol,
+                        max_iterations=rotation.max_iterations, fixed=fixed,
                         group=np.r_[pair, pair.max(initial=-1) + 1 + np.arange(len(prior_a))])
     R_ba = quat.to_matrix(h["q_b_from_a"][ok])
     t_cam_a = -np.einsum("kji,kj->ki", R_ba, h["t_b_from_a"][ok])  # −(R^(ab))ᵀ t^(ab)
     use = rot.kept[: len(a)]
     T = world_directions(rot.q_world_from_cam, a[use], t_cam_a[use])
     u, v = pose_of_image[a[use]], pose_of_image[b[use]]
-    sigma_d = translation["distance_sigma_m"]
+    sigma_d = translation.distance_sigma_m
     prior = {}
     w_t = w[use]
     if sigma_d > 0:
@@ -118,9 +156,9 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
         w_t = focal_px**2 * w_t / d_floor**2
         prior = {"prior_distance": d, "prior_weight": np.full(len(d), sigma_d**-2)}
     tra = fit_positions(n_poses, u, v, T, w_t,
-                        max_residual_deg=translation["max_residual_deg"],
-                        robust_rounds=translation["robust_rounds"],
-                        parallel_deg=translation["parallel_deg"], rng=rng, **prior)
+                        max_residual_deg=translation.max_residual_deg,
+                        robust_rounds=translation.robust_rounds,
+                        parallel_deg=translation.parallel_deg, rng=rng, **prior)
     nodes = tra.registered
     registered = rot.registered & nodes[pose_of_image]
     q_cfw = quat.conjugate(rot.q_world_from_cam)
@@ -156,6 +194,17 @@ def fit_poses(pose_of_image: np.ndarray, nominal_xy: np.ndarray, yaw_deg: np.nda
         "unregistered_poses": np.unique(pose_of_image[~registered]).tolist(),
     }
     return PoseFit(q_cfw, centres, registered, reason, diagnostics)
+
+
+def fit_dataset(poses: pa.Table, camera: Camera, hypotheses: dict[str, np.ndarray],
+                params: FitParams) -> PoseFit:
+    """Our fit of the images of ``poses`` (poses.csv order) from their pair hypotheses
+    (``motion.PairEstimates.hypotheses``): the poses stage's step after the pairs."""
+    up = unique_poses(poses)
+    return fit_poses(image_pose_index(poses), np.c_[up["x"], up["y"]], np.asarray(poses.column("yaw_deg")),
+                     camera.fx, hypotheses, heading_sigma_deg=params.heading_sigma_deg,
+                     rotation=params.rotation, translation=params.translation,
+                     rng=np.random.default_rng(params.seed))
 
 
 def level_and_place(q_cfw: np.ndarray, centres: np.ndarray, registered: np.ndarray,

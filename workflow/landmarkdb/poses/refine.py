@@ -26,9 +26,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 import pycolmap
 
 from .. import quaternion as quat
+from ..camera import Camera
+from ..dataset import image_pose_index, unique_poses
 from .fit import level_and_place
 from ..pose_graph import median_spacing
 
@@ -58,6 +61,17 @@ class Refined:
     centres: np.ndarray
     refined: np.ndarray
     diagnostics: dict
+
+
+def refine_dataset(poses: pa.Table, camera: Camera, q_cam_from_world: np.ndarray, centres: np.ndarray,
+                   registered: np.ndarray, keypoints: list[np.ndarray], pair_a: np.ndarray,
+                   pair_b: np.ndarray, inliers: list[np.ndarray], params: RefineParams) -> Refined:
+    """:func:`refine_poses` of our fit of the images of ``poses`` (poses.csv order): the poses
+    stage's step after the fit."""
+    up = unique_poses(poses)
+    return refine_poses(q_cam_from_world, centres, registered, image_pose_index(poses),
+                        np.c_[up["x"], up["y"]], camera.K, camera.width, camera.height, keypoints,
+                        pair_a, pair_b, inliers, params)
 
 
 def refine_poses(q_cam_from_world: np.ndarray, centres: np.ndarray, registered: np.ndarray,

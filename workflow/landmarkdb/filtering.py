@@ -29,6 +29,9 @@ from scipy import ndimage
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull, QhullError
 
+from .pose_graph import PositionGraph, pose_adjacency
+from .thesis import LAB_FILTERING
+
 # filter_stats.parquet: per class its visibility area's size, components and holes before and
 # after filtering, whether it is kept, and else why not
 _COUNTS = ("area_before", "components_before", "holes_before", "area_after", "components_after",
@@ -326,3 +329,37 @@ def stats_table(res: dict) -> pa.Table:
         "kept": pa.array(res["reason"] == ""),
         "reason": pa.array([r or None for r in res["reason"]], pa.string()),
     }, schema=FILTER_STATS_SCHEMA)
+
+
+def filter_poses(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
+                 params: FilterParams, graph: PositionGraph | None) -> dict:
+    """The filter stage on one dataset: ``poses`` as ``dataset.unique_poses`` gives them,
+    ``pose_index``/``class_id`` the visibility rows; the grid rules, or with ``graph`` (a dataset
+    without a grid) the graph-native ones on the position graph."""
+    if graph is not None:
+        xy = np.c_[poses["x"], poses["y"]]
+        adjacency = pose_adjacency(None, None, xy, 4, graph)
+        return filter_visibility_graph(adjacency, xy, pose_index, class_id, params)
+    return filter_visibility(poses["grid_i"], poses["grid_j"], pose_index, class_id, params)
+
+
+def filtering_metrics(res: dict, params: FilterParams, n_poses: int) -> dict:
+    """The "filtering" metrics of a result of :func:`filter_poses`: classes before and after, why
+    the others were dropped, area sizes, the thesis's numbers, and ``nothing_left`` (one line for
+    the report) when no class is kept."""
+    kept = res["reason"] == ""
+    area = res["area_after"][kept]
+    reasons, counts = np.unique(res["reason"][~kept], return_counts=True)
+    metrics = {
+        "classes_before": int(len(kept)),
+        "classes_after": int(kept.sum()),
+        "dropped": {str(r): int(n) for r, n in zip(reasons, counts)},
+        "region_poses_mean_before": float(res["area_before"].mean()) if len(kept) else None,
+        "region_poses_median_before": float(np.median(res["area_before"])) if len(kept) else None,
+        "region_poses_mean": float(area.mean()) if len(area) else None,
+        "region_poses_median": float(np.median(area)) if len(area) else None,
+        "thesis": dict(LAB_FILTERING),
+    }
+    if len(kept) and not kept.any():
+        metrics["nothing_left"] = nothing_left_message(res["reason"], res["area_before"], params, n_poses)
+    return metrics

@@ -96,3 +96,35 @@ def aim(methods: dict, protocol: str = "rig") -> dict | None:
             "smaller_by_factor": bool(small),
             "met_recall": bool(r_full > 0 and r_best >= AIM_RECALL_SHARE * r_full),
             "beats_baselines": bool(baselines) and all(r_best > (v or 0.0) for v in baselines.values())}
+
+
+def localization_metrics(tables: dict[str, dict[str, np.ndarray]], databases: dict[str, dict],
+                         queries) -> dict:
+    """The "localization" metrics fragment of every method: ``tables`` maps a method (the table's
+    name, e.g. ``regions_<setting>``) to its columns with ``seconds`` from the timing sidecar,
+    ``databases`` to its provenance's database record; ``queries`` is the
+    :class:`~.queries.QuerySet` with its truth. Per method and protocol a
+    :func:`localization_summary`, the on-line savings per setting and the aim."""
+    methods = {}
+    for name, col in tables.items():
+        entry = {"database": databases[name]}
+        protocol = np.asarray(col["protocol"]).astype(str)
+        pos = yaw = None
+        if queries.has_truth:
+            pos, yaw = pose_errors(np.c_[col["x"], col["y"]], col["yaw_deg"], queries.truth_xy,
+                                   queries.truth_yaw_deg)
+        region = name.startswith(("regions_", "online_"))
+        for p in sorted(set(protocol)):
+            sel = protocol == p
+            entry[p] = localization_summary(col["success"][sel], None if pos is None else pos[sel],
+                                            None if yaw is None else yaw[sel], col["seconds"][sel],
+                                            col["matches"][sel],
+                                            col["region_has_nearest"][sel] if region else None)
+        methods[name] = entry
+    online = {}
+    for name in methods:
+        if name.startswith("online_"):
+            setting = name[len("online_"):]
+            online[setting] = online_savings(tables[f"regions_{setting}"], tables[name])
+    return {"methods": methods, "online": online, "truth": queries.has_truth,
+            "aim": {p: aim(methods, p) for p in ("rig", "single")}}

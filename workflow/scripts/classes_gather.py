@@ -2,15 +2,13 @@
 
 import json
 
-import numpy as np
-
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.classes.geometry import consistent_classes, level_check_verdict
+from landmarkdb.classes.gather import GeometryParams, gather_classes
 from landmarkdb.classes.tables import (classes_table, feature_image_rows, matches_from_table,
                                        pose_graph, visibility_table)
 from landmarkdb.dataset import image_pose_index, read_camera, read_poses
-from landmarkdb.classes.equivalence import Matches, classes_summary, equivalence_classes, visibility_pairs
+from landmarkdb.classes.equivalence import Matches, visibility_pairs
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
 
@@ -25,25 +23,11 @@ def main(snakemake):
                               inp.features)
     feature_pose = image_pose_index(poses)[rows]
     matches = Matches.concatenate([matches_from_table(read_parquet(p)) for p in inp.blocks])
-    classes = equivalence_classes(feature_pose, matches)
-    geo, verdict = par.geometry, None
-    if geo["max_ray_residual_deg"] > 0:
-        def floats(table, name):
-            return np.asarray(table.column(name), dtype=np.float64)
-        checked = consistent_classes(classes, camera, floats(features, "x"), floats(features, "y"),
-                                     floats(features, "size"), floats(poses, "x")[rows],
-                                     floats(poses, "y")[rows], floats(poses, "yaw_deg")[rows],
-                                     geo["max_ray_residual_deg"], geo["max_size_ratio"])
-        verdict = level_check_verdict(int(np.count_nonzero(classes.class_id >= 0)),
-                                      int(np.count_nonzero(checked.class_id >= 0)),
-                                      geo["max_excluded_fraction"])
-        if verdict:
-            log.warning("%s", verdict)
-        else:
-            classes = checked
-    counts = classes_summary(classes, feature_pose, len(pose_ids))
-    if verdict:
-        counts["geometry_check_off"] = verdict
+    geo = par.geometry
+    classes, counts = gather_classes(features, poses, rows, feature_pose, len(pose_ids), matches, camera,
+                                     GeometryParams(**geo))
+    if "geometry_check_off" in counts:
+        log.warning("%s", counts["geometry_check_off"])
     counts.update(eps=par.eps, tau=par.tau, mutual_matches=len(matches.mutual),
                   one_way_matches=len(matches.one_way))
     for key, value in counts.items():

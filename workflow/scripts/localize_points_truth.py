@@ -33,9 +33,9 @@ def main(snakemake):
     after[rows[points.used]] = before[rows[points.used]]
 
     poses = read_poses(inp.poses, par.snap)
-    pose_ids, adjacency = pose_graph(poses, int(par.connectivity))
+    _, adjacency = pose_graph(poses, int(par.connectivity))
     image = features.column("image").to_numpy(zero_copy_only=False)
-    feature_pose = feature_poses(image, poses, pose_ids, inp.features)
+    feature_pose = feature_poses(image, poses, inp.features)
     cameras = read_parquet(inp.cameras)
     cam_poses = {name: camera_pose(cameras, row) for row, name in enumerate(cameras.column("image").to_pylist())}
     uv = np.c_[features.column("x"), features.column("y")]

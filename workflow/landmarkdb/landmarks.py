@@ -150,3 +150,18 @@ def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, floa
     cols["descriptor"] = pa.FixedSizeListArray.from_arrays(pa.array(desc.reshape(-1), pa.uint8()),
                                                            DESCRIPTOR_SIZE)
     return pa.table({name: cols[name] for name in LANDMARKS_SCHEMA.names}, schema=LANDMARKS_SCHEMA)
+
+
+def landmarks_metrics(table: pa.Table, size_bytes: int, full_keypoints: int, full_bytes: int) -> dict:
+    """The "landmarks" metrics of one setting's database ``table`` (LANDMARKS_SCHEMA) of
+    ``size_bytes`` on disk, against the full features table: regions, distinct features, bytes and
+    their ratios, and the model views without a fitted pose."""
+    n_features = len(np.unique(np.asarray(table.column("feature")))) if table.num_rows else 0
+    entry = {"regions": len(np.unique(np.asarray(table.column("region")))) if table.num_rows else 0,
+             "features": n_features, "bytes": size_bytes,
+             "full_keypoints": full_keypoints, "full_bytes": full_bytes,
+             "feature_ratio": n_features / full_keypoints if full_keypoints else None,
+             "byte_ratio": size_bytes / full_bytes if full_bytes else None}
+    unposed = table.filter(pc.is_valid(table.column("pose_unregistered_reason")))
+    entry["views_without_pose"] = len(set(unposed.column("image").to_pylist()))
+    return entry

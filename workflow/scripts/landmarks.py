@@ -3,13 +3,12 @@
 import json
 import os
 
-import numpy as np
 import pyarrow.compute as pc
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses, unique_poses
-from landmarkdb.landmarks import build, observations
+from landmarkdb.landmarks import build, landmarks_metrics, observations
 from landmarkdb.logs import log
 
 
@@ -27,20 +26,12 @@ def main(snakemake):
     write_parquet(table, out.landmarks, stage="landmarks",
                   params={"setting": setting, "downstream": method},
                   inputs={k: inp[k] for k in inp.keys()})
-    n_features = len(np.unique(np.asarray(table.column("feature")))) if table.num_rows else 0
-    all_keypoints = read_parquet(inp.features, ["keypoint"]).num_rows
-    size = os.path.getsize(out.landmarks)
-    full = os.path.getsize(inp.features)
-    entry = {"regions": len(np.unique(np.asarray(table.column("region")))) if table.num_rows else 0,
-             "features": n_features, "bytes": size,
-             "full_keypoints": all_keypoints, "full_bytes": full,
-             "feature_ratio": n_features / all_keypoints if all_keypoints else None,
-             "byte_ratio": size / full if full else None}
-    unposed = table.filter(pc.is_valid(table.column("pose_unregistered_reason")))
-    entry["views_without_pose"] = len(set(unposed.column("image").to_pylist()))
+    entry = landmarks_metrics(table, os.path.getsize(out.landmarks),
+                              read_parquet(inp.features, ["keypoint"]).num_rows, os.path.getsize(inp.features))
     if entry["views_without_pose"]:
+        reasons = pc.drop_null(table.column("pose_unregistered_reason")).to_pylist()
         log.warning("%d model views have no %s pose (left null): %s", entry["views_without_pose"],
-                    method, sorted(set(unposed.column("pose_unregistered_reason").to_pylist())))
+                    method, sorted(set(reasons)))
     log.info("landmark database %s: %s", setting, entry)
     write_text(out.metrics, json.dumps({"landmarks": {setting: entry}}, indent=1, sort_keys=True) + "\n")
 

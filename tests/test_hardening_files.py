@@ -79,7 +79,7 @@ import json, sys
 from types import SimpleNamespace
 from landmarkdb import stage
 from landmarkdb.artifacts import write_text
-from landmarkdb.report.inputs import read_json
+from landmarkdb.artifacts import read_json
 
 def main(sm):
     value = {"n": 1} if not sm.input else read_json(sm.input[0])

@@ -15,12 +15,13 @@ import pytest
 import yaml
 
 from conftest import snakemake
+from landmarkdb.artifacts import read_json
 from landmarkdb.errors import InputError
 from landmarkdb.filtering import FilterParams
 from landmarkdb.report import ReportData, build_report, sections
 from landmarkdb.report import html as h
 from landmarkdb.report.data import keypoints_per_image, parse_setting, region_poses, stage_times
-from landmarkdb.report.inputs import read_benchmarks, read_json
+from landmarkdb.report.inputs import read_benchmarks
 from landmarkdb.report.maps import PoseGrid, decomposition_map
 from report_data import CLASSES_METRICS, TRUTH_METRICS, synthetic_data
 

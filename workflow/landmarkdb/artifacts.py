@@ -153,6 +153,19 @@ def read_seconds(table_path: str | os.PathLike, rows: int) -> list[float]:
     return [float(v) for v in values]
 
 
+def read_json(path: str | os.PathLike) -> dict:
+    """A JSON object (metrics.json), checked against its digest sidecar if it has one; unreadable,
+    modified or not an object is an InputError naming the file."""
+    verify_file(path)
+    try:
+        value = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(path, f"not a readable JSON file ({exc})") from None
+    if not isinstance(value, dict):
+        raise InputError(path, "must hold a JSON object")
+    return value
+
+
 def provenance(stage: str, params: Mapping[str, Any], inputs: Mapping[str, str | os.PathLike]) -> dict:
     """The provenance record stored with an artifact."""
     return {

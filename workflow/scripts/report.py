@@ -5,14 +5,14 @@ from pathlib import Path
 import pyarrow as pa
 
 from landmarkdb import stage
-from landmarkdb.artifacts import read_parquet
+from landmarkdb.artifacts import read_json, read_parquet
 from landmarkdb.dataset import read_poses
 from landmarkdb.filtering import FILTER_STATS_SCHEMA
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.logs import log
 from landmarkdb.poses.tables import POSES_SCHEMA
 from landmarkdb.report import ReportData, build_report
-from landmarkdb.report.inputs import read_benchmarks, read_json
+from landmarkdb.report.inputs import read_benchmarks
 
 
 def localization_inputs(inp):

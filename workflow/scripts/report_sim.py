@@ -3,8 +3,9 @@
 from pathlib import Path
 
 from landmarkdb import stage
+from landmarkdb.artifacts import read_json
 from landmarkdb.logs import log
-from landmarkdb.report.inputs import read_benchmarks, read_json
+from landmarkdb.report.inputs import read_benchmarks
 from landmarkdb.report.sim import build_sim_report
 
 

@@ -1,8 +1,8 @@
-"""Readers of the report's inputs that are not Parquet artifacts: JSON metrics and benchmark TSVs."""
+"""Readers of the report's inputs that are not Parquet artifacts: benchmark TSVs (JSON metrics:
+``artifacts.read_json``)."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,21 +10,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.csv as pcsv
 
-from ..artifacts import verify_file
 from ..errors import InputError
-
-
-def read_json(path: str | os.PathLike) -> dict:
-    """A JSON object (metrics.json), checked against its digest sidecar if it has one; unreadable,
-    modified or not an object is an InputError naming the file."""
-    verify_file(path)
-    try:
-        value = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(path, f"not a readable JSON file ({exc})") from None
-    if not isinstance(value, dict):
-        raise InputError(path, "must hold a JSON object")
-    return value
 
 
 def read_benchmarks(root: str | os.PathLike) -> dict[str, float]:

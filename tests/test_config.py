@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import copy
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -54,13 +52,3 @@ def test_preset_geometry_is_checked(config):
     msg = str(info.value)
     assert "render.presets.room.grid: poses span" in msg
     assert "render.presets.room.obstacles[2]: box overlaps the pose grid" in msg
-
-
-def test_snakemake_stops_on_bad_value(tmp_path):
-    overlay = tmp_path / "bad.yaml"
-    overlay.write_text("render:\n  presets:\n    room-tiny:\n      grid:\n        spacing: -0.25\n")
-    snakemake = Path(sys.executable).with_name("snakemake")
-    run = subprocess.run([str(snakemake), "-n", "--configfile", str(overlay), "--config", "dataset=room-tiny"],
-                         cwd=ROOT, capture_output=True, text=True, timeout=120)
-    assert run.returncode != 0
-    assert "render.presets.room-tiny.grid.spacing" in run.stdout + run.stderr

@@ -7,11 +7,14 @@ carrying the region's k landmark classes.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pyarrow as pa
 import scipy.sparse as sp
 
-from .decomposition import coverage, largest_hole
+from .decomposition import check_decomposition, coverage, decompose, largest_hole
+from .pose_graph import PositionGraph, pose_adjacency
 from .world import Decomposition, World
 
 REGIONS_SCHEMA = pa.schema([
@@ -59,3 +62,34 @@ def regions_summary(world: World, dec: Decomposition, algorithm: str, k: int, ep
         "hole_mode": holes,
         "largest_hole": largest_hole(world, dec, k, eps),
     }
+
+
+@dataclass(frozen=True)
+class RegionParams:
+    """What a setting's decomposition reads besides its algorithm, k and eps (config.yaml
+    ``regions`` and the pose graph)."""
+
+    delta: int
+    holes: str
+    seed: int
+    phi: float
+    connectivity: int
+    graph: PositionGraph | None  # a dataset without a grid: the position graph
+
+
+def decompose_dataset(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
+                      algorithm: str, k: int, eps: int, params: RegionParams
+                      ) -> tuple[World, np.ndarray, Decomposition]:
+    """The decomposition of one setting of a dataset's filtered visibility: ``poses`` as
+    ``dataset.unique_poses`` gives them, ``pose_index``/``class_id`` the visibility rows. Returns
+    the world, the class id of each of its feature columns and the checked decomposition; an
+    invalid one is a RuntimeError."""
+    xy = np.c_[poses["x"], poses["y"]]
+    adjacency = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, params.connectivity, params.graph)
+    world, classes = visibility_world(adjacency, xy, pose_index, class_id)
+    dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
+                    params.holes)
+    problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)
+    if problems:
+        raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
+    return world, classes, dec

@@ -8,10 +8,9 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
-from landmarkdb.decomposition import check_decomposition, decompose
 from landmarkdb.logs import log
-from landmarkdb.pose_graph import PositionGraph, graph_provenance, pose_adjacency
-from landmarkdb.regions import regions_summary, regions_table, visibility_world
+from landmarkdb.pose_graph import PositionGraph, graph_provenance
+from landmarkdb.regions import RegionParams, decompose_dataset, regions_summary, regions_table
 
 
 def main(snakemake):
@@ -22,15 +21,10 @@ def main(snakemake):
     vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
-    xy = np.c_[poses["x"], poses["y"]]
-    adjacency = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, p.connectivity,
-                               PositionGraph(**p.graph) if p.graph else None)
-    world, classes = visibility_world(adjacency, xy, index, np.asarray(vis.column("class")))
-    dec = decompose(world, algorithm, k, eps, p.delta, np.random.default_rng(p.seed), p.phi,
-                    p.holes)
-    problems = check_decomposition(world, dec, k, eps, p.delta, p.holes)
-    if problems:
-        raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
+    setting = RegionParams(p.delta, p.holes, p.seed, p.phi, p.connectivity,
+                           PositionGraph(**p.graph) if p.graph else None)
+    world, classes, dec = decompose_dataset(poses, index, np.asarray(vis.column("class")), algorithm, k, eps,
+                                            setting)
     entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes)
     if entry["regions"] == 0:
         why = ("the filter kept no class: filter.log names the setting to change" if not len(classes)

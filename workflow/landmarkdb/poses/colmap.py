@@ -105,6 +105,30 @@ def write_database(path: str | Path, camera: Camera, names: list[str], xy: list[
     return {"verified_pairs": int(verified), "verify_seconds": seconds}
 
 
+def write_component_databases(folder: str | Path, camera: Camera, names: list[str], xy: list[np.ndarray],
+                              a: np.ndarray, b: np.ndarray, matches: list[np.ndarray], *,
+                              min_num_inliers: int, max_error_px: float, seed: int
+                              ) -> tuple[list[list[int]], dict]:
+    """One database ``folder/<k>.db`` per image-graph component k (:func:`image_components`) with
+    its images' keypoints and pairs (:func:`write_database`). Returns the components and the
+    summary: verified pairs and verification time in all, images in no component, per component
+    its database's counts and images."""
+    components = image_components(len(names), a, b, matches, min_num_inliers=min_num_inliers)
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    per_component = []
+    for k, members in enumerate(components):
+        ka, kb, km = component_pairs(members, a, b, matches)
+        per_component.append(write_database(
+            Path(folder) / f"{k}.db", camera, [names[i] for i in members],
+            [xy[i] for i in members], ka, kb, km, min_num_inliers=min_num_inliers,
+            max_error_px=max_error_px, seed=seed) | {"images": len(members)})
+    summary = {"verified_pairs": sum(c["verified_pairs"] for c in per_component),
+               "verify_seconds": sum(c["verify_seconds"] for c in per_component),
+               "images_in_no_component": len(names) - sum(map(len, components)),
+               "components": per_component}
+    return components, summary
+
+
 def map_database(mapper: str, database: str | Path, image_dir: str | Path,
                  output_dir: str | Path, *, threads: int, seed: int,
                  options: dict[str, bool | int | float] | None = None

@@ -24,11 +24,13 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
+import pyarrow as pa
 import pycolmap
 
 from ..alignment import align_poses
 from ..camera import Camera
 from ..errors import InputError
+from .tables import read_method, read_models
 
 MAPPERS = ("incremental", "global")
 _PIXEL_SHIFT = 0.5
@@ -222,3 +224,26 @@ def metric_poses(models: list[pycolmap.Reconstruction], names: list[str], target
         qk, ck = align_poses(qk, ck, reg, targets)
         q[reg], c[reg], model[reg] = qk[reg], ck[reg], k
     return q, c, model >= 0, model
+
+
+def merge_components(names: list[str], components: list[tuple[pa.Table, dict, str]]
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    """One mapper's per-component poses (``colmap_<mapper>/<k>.parquet``, its summary and its path
+    for error messages, in component order) as one estimate of the images ``names``: quaternions,
+    centres, registered, the model of each image numbered across components (-1: none), and the
+    merged summary."""
+    n = len(names)
+    q, c = np.full((n, 4), np.nan), np.full((n, 3), np.nan)
+    model = np.full(n, -1, dtype=np.int64)
+    models, seconds = [], []
+    for k, (table, summary, source) in enumerate(components):
+        qk, ck, reg = read_method(table, names, source)  # NaN / False outside the component
+        local = read_models(table, names, source)
+        q[reg], c[reg], model[reg] = qk[reg], ck[reg], local[reg] + len(models)
+        models += [{"component": k} | m for m in summary["models"]]
+        seconds.append(summary["map_seconds"])
+    reg = model >= 0
+    summary = {"map_seconds": float(sum(seconds)), "map_seconds_max": max(seconds, default=0.0),
+               "registered": int(reg.sum()), "points3D": sum(m["points3D"] for m in models),
+               "components": len(seconds), "models": models}
+    return q, c, reg, model, summary

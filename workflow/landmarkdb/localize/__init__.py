@@ -13,6 +13,9 @@
 * ``localizer``: :class:`LocalizeParams`, :class:`Query`, :class:`Estimate`;
   :func:`localize_regions` (region voting, on-line mode with a prior region),
   :func:`localize_full`, :func:`nearest_pose`.
+* ``runs``: the methods of one localize job composed (:func:`~.runs.run_full`,
+  :func:`~.runs.run_setting` with typed :class:`~.runs.RunParams`); ``metrics``: the stage's
+  metrics fragment (:func:`~.metrics.localization_metrics`).
 """
 
 from .database import (ImagePoses, LandmarkDatabase, ModelView, Regions, full_database, image_poses,

@@ -16,7 +16,9 @@ Pure functions and small stateful filters on arrays; no I/O except ``recording``
 * ``mcl``: sigma-MCL (:class:`MCL`, :class:`MCLParams`): motion and dual proposals mixed by phi,
   systematic resampling. ``ekf``: EKF with a known map (:class:`EKFParams`), active or all.
 * ``protocol``: unknown start, kidnapping as a splice of the recording (:func:`kidnap_sequence`),
-  per-frame errors and :func:`summarize`; ``run``: every tracker over a sequence.
+  per-frame errors and :func:`summarize`; ``run``: matching every frame once
+  (:func:`~.run.match_frames`) and every tracker over a sequence (:func:`~.run.run_trackers`).
+* ``plan``: a preset trajectory's path, odometry and render plan (:func:`~.plan.plan_trajectory`).
 * ``settings``: the ``tracking`` config section as typed parameters.
 """
 

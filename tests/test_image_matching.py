@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from synthetic_views import make_views
 
-from landmarkdb.poses.image_matching import (match_pairs, merge, mutual_ratio_matches,
-                                       overlapping_pairs, pair_correspondences)
+from landmarkdb.poses.image_matching import (match_image_pairs, merge, mutual_ratio_matches,
+                                             overlapping_pairs, pair_correspondences)
 from landmarkdb.poses.motion import Correspondences, estimate_pairs
-from landmarkdb.poses.fit import fit_poses
+from landmarkdb.poses.fit import RotationParams, TranslationParams, fit_poses
 from landmarkdb.poses.metrics import compare
 
 
@@ -66,7 +66,7 @@ def test_batched_matching_equals_pairwise_and_keeps_pair_order():
     desc.append(np.zeros((0, 32)))  # an image without keypoints
     a = np.array([3, 0, 0, 2, 0, 1, 6])
     b = np.array([4, 5, 1, 3, 2, 5, 0])
-    got = match_pairs(a, b, desc, ratio=0.8, threads=2)
+    got = match_image_pairs(a, b, desc, ratio=0.8, threads=2)
     assert np.array_equal(got.a, a) and np.array_equal(got.b, b)
     for k in range(len(a)):
         ia, ib = mutual_ratio_matches(desc[a[k]], desc[b[k]], 0.8)
@@ -123,10 +123,10 @@ def test_descriptor_matches_alone_register_every_image(views):
     hyp = est.hypotheses(c)
     fit = fit_poses(views.pose_of_image, views.nominal_xy, views.yaw_deg, views.K[0, 0], hyp,
                     heading_sigma_deg=1.5,
-                    rotation=dict(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,
-                                  max_iterations=50),
-                    translation=dict(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
-                                     distance_sigma_m=0.05),
+                    rotation=RotationParams(max_residual_deg=2.0, robust_rounds=4, tol=1e-10,
+                                            max_iterations=50),
+                    translation=TranslationParams(max_residual_deg=5.0, robust_rounds=4, parallel_deg=5.0,
+                                                  distance_sigma_m=0.05),
                     rng=np.random.default_rng(0))
     m = compare(fit.q_cam_from_world, fit.centres, fit.registered, views.q_cam_from_world,
                 views.centres, np.ones(views.n_images, dtype=bool))

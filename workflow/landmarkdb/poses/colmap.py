@@ -24,11 +24,13 @@ from pathlib import Path
 
 import networkx as nx
 import numpy as np
+import pyarrow as pa
 import pycolmap
 
 from ..alignment import align_poses
 from ..camera import Camera
 from ..errors import InputError
+from .tables import read_method, read_models
 
 MAPPERS = ("incremental", "global")
 _PIXEL_SHIFT = 0.5
@@ -103,6 +105,30 @@ def write_database(path: str | Path, camera: Camera, names: list[str], xy: list[
     finally:
         db.close()
     return {"verified_pairs": int(verified), "verify_seconds": seconds}
+
+
+def write_component_databases(folder: str | Path, camera: Camera, names: list[str], xy: list[np.ndarray],
+                              a: np.ndarray, b: np.ndarray, matches: list[np.ndarray], *,
+                              min_num_inliers: int, max_error_px: float, seed: int
+                              ) -> tuple[list[list[int]], dict]:
+    """One database ``folder/<k>.db`` per image-graph component k (:func:`image_components`) with
+    its images' keypoints and pairs (:func:`write_database`). Returns the components and the
+    summary: verified pairs and verification time in all, images in no component, per component
+    its database's counts and images."""
+    components = image_components(len(names), a, b, matches, min_num_inliers=min_num_inliers)
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    per_component = []
+    for k, members in enumerate(components):
+        ka, kb, km = component_pairs(members, a, b, matches)
+        per_component.append(write_database(
+            Path(folder) / f"{k}.db", camera, [names[i] for i in members],
+            [xy[i] for i in members], ka, kb, km, min_num_inliers=min_num_inliers,
+            max_error_px=max_error_px, seed=seed) | {"images": len(members)})
+    summary = {"verified_pairs": sum(c["verified_pairs"] for c in per_component),
+               "verify_seconds": sum(c["verify_seconds"] for c in per_component),
+               "images_in_no_component": len(names) - sum(map(len, components)),
+               "components": per_component}
+    return components, summary
 
 
 def map_database(mapper: str, database: str | Path, image_dir: str | Path,
@@ -198,3 +224,26 @@ def metric_poses(models: list[pycolmap.Reconstruction], names: list[str], target
         qk, ck = align_poses(qk, ck, reg, targets)
         q[reg], c[reg], model[reg] = qk[reg], ck[reg], k
     return q, c, model >= 0, model
+
+
+def merge_components(names: list[str], components: list[tuple[pa.Table, dict, str]]
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+    """One mapper's per-component poses (``colmap_<mapper>/<k>.parquet``, its summary and its path
+    for error messages, in component order) as one estimate of the images ``names``: quaternions,
+    centres, registered, the model of each image numbered across components (-1: none), and the
+    merged summary."""
+    n = len(names)
+    q, c = np.full((n, 4), np.nan), np.full((n, 3), np.nan)
+    model = np.full(n, -1, dtype=np.int64)
+    models, seconds = [], []
+    for k, (table, summary, source) in enumerate(components):
+        qk, ck, reg = read_method(table, names, source)  # NaN / False outside the component
+        local = read_models(table, names, source)
+        q[reg], c[reg], model[reg] = qk[reg], ck[reg], local[reg] + len(models)
+        models += [{"component": k} | m for m in summary["models"]]
+        seconds.append(summary["map_seconds"])
+    reg = model >= 0
+    summary = {"map_seconds": float(sum(seconds)), "map_seconds_max": max(seconds, default=0.0),
+               "registered": int(reg.sum()), "points3D": sum(m["points3D"] for m in models),
+               "components": len(seconds), "models": models}
+    return q, c, reg, model, summary

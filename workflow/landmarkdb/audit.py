@@ -94,13 +94,8 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
         if any(part.startswith(".") for part in f.relative_to(ds).parts):
             continue
         e = entries.setdefault(rel, Entry())
-        try:
-            prov = verify(f)
-        except InputError as exc:
-            e.mark("modified", str(exc).split(": ", 1)[1].split(";")[0])
-            continue
+        prov = _checked(e, verify, f, "no landmarkdb provenance (made elsewhere, or its metadata was removed)")
         if prov is None:
-            e.mark("modified", "no landmarkdb provenance (made elsewhere, or its metadata was removed)")
             continue
         for key, rec in sorted(prov.get("inputs", {}).items()):
             p = Path(rec["path"])
@@ -113,6 +108,19 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
     _check_sidecars(entries, root, [ds, root / "reports" / name])
     _propagate(entries)
     return entries
+
+
+def _checked(e: Entry, check, path: Path, unrecorded: str) -> dict | None:
+    """``check(path)``'s provenance or digest record; None, with ``e`` marked modified, if the
+    content does not match it or there is none (``unrecorded`` says why)."""
+    try:
+        record = check(path)
+    except InputError as exc:
+        e.mark("modified", str(exc).split(": ", 1)[1].split(";")[0])
+        return None
+    if record is None:
+        e.mark("modified", unrecorded)
+    return record
 
 
 def _check_sidecars(entries: dict[str, Entry], root: Path, folders: list[Path]) -> None:
@@ -131,13 +139,8 @@ def _check_sidecars(entries: dict[str, Entry], root: Path, folders: list[Path]) 
         if not path.exists():
             e.mark("missing", "its digest record is there, the artifact is not")
             continue
-        try:
-            record = verify_file(path)
-        except InputError as exc:
-            e.mark("modified", str(exc).split(": ", 1)[1].split(";")[0])
-            continue
+        record = _checked(e, verify_file, path, f"no digest recorded (no {path.name}{SIDECAR_SUFFIX} beside it)")
         if record is None:
-            e.mark("modified", f"no digest recorded (no {path.name}{SIDECAR_SUFFIX} beside it)")
             continue
         e.inputs += [_relative(root / p, root) for p in record.get("inputs", [])]
 

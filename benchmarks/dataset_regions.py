@@ -21,23 +21,27 @@ import yaml
 
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
-from landmarkdb.dataset import pose_rows, read_poses, unique_poses
+from landmarkdb.dataset import has_grid_indices, pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
                                       largest_hole)
 from landmarkdb.decomposition.exact import solve_exact
-from landmarkdb.regions import visibility_world
+from landmarkdb.pose_graph import PositionGraph, position_graph_settings
+from landmarkdb.regions import dataset_world
 from landmarkdb.simulator.runs import window
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def load(dataset: Path, connectivity: int, snap: float):
-    poses = unique_poses(read_poses(str(dataset / "poses.csv"), snap))
+def load(dataset: Path, pose_graph: dict):
+    """The dataset's filtered visibility as the regions stage builds its world."""
+    poses = unique_poses(read_poses(str(dataset / "poses.csv"), pose_graph["snap_spacing"]))
     source = str(dataset / "visibility_filtered.parquet")
     vis = read_parquet(source, ["pose", "class"], VISIBILITY_SCHEMA)
     index = pose_rows(poses["pose"], vis.column("pose"), source)
-    world, _ = visibility_world(poses["grid_i"], poses["grid_j"], np.c_[poses["x"], poses["y"]],
-                                index, np.asarray(vis.column("class")), connectivity)
+    gridded = has_grid_indices(dataset / "poses.csv") or pose_graph["snap_spacing"] is not None
+    position = position_graph_settings(pose_graph, gridded)
+    world, _ = dataset_world(poses, index, np.asarray(vis.column("class")), pose_graph["connectivity"],
+                             PositionGraph(**position) if position else None)
     return world, np.c_[poses["grid_i"], poses["grid_j"]]
 
 
@@ -51,7 +55,7 @@ def main() -> None:
     args = ap.parse_args()
     config = yaml.safe_load((ROOT / "config.yaml").read_text())
     reg, graph = config["regions"], config["pose_graph"]
-    world, grid_ij = load(args.dataset, graph["connectivity"], graph["snap_spacing"])
+    world, grid_ij = load(args.dataset, graph)
     print(f"{args.dataset}: {world.n_poses} poses, {world.n_features} classes; cells: regions / "
           "coverage / largest hole")
     runs = [(0, "bounded"), *[(d, "bounded") for d in args.deltas],

@@ -20,7 +20,6 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pyarrow.compute as pc
 import yaml
 
 from landmarkdb.artifacts import read_parquet
@@ -71,7 +70,7 @@ def run(data: Path, setting: str, n_queries: int, scales: list[int], max_descrip
     rig = [q for q in range(len(query_list)) if queries.protocol[q] == "rig"][:n_queries]
     camera = read_camera(data / "queries" / "camera.yaml")
     fitted = read_parquet(data / "poses" / "ours.parquet")
-    height = camera_height(fitted.filter(pc.equal(fitted.column("method"), "ours")))
+    height = camera_height(fitted)
     members = read_parquet(data / "localization" / "members.parquet")
     points = read_parquet(data / "points.parquet")
     base = {

@@ -7,8 +7,9 @@ process and without anything else of ours in parallel:
 1. ours: correspondences (class correspondences and descriptor matching of nominally
    overlapping images), pairwise motion (robust E + homography hypotheses) and the rotation +
    translation fit; then, with ``poses.refine.enabled``, its bundle adjustment (ours_refined);
-2. COLMAP: two-view verification of the same raw matches while writing its database, then
-   incremental mapping, then global mapping (each from its own copy of the database).
+2. COLMAP as the pipeline runs it: two-view verification of the same raw matches while writing
+   one database per image-graph component, then the incremental and the global mapper on each
+   component (each from its own copy), the components merged.
 
 The target compares end-to-end times from identical raw matches: ours = pairs (including our
 descriptor matching, which COLMAP is spared) + fit, COLMAP = verification + mapping; the parts
@@ -24,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import shutil
 import sys
 import tempfile
 import time
@@ -34,13 +34,13 @@ import numpy as np
 import yaml
 
 from landmarkdb.artifacts import read_parquet
-from landmarkdb.poses.colmap import map_database, metric_poses, write_database
+from landmarkdb.poses.colmap import MAPPERS, map_component, merge_components, write_component_databases
 from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.poses.fit import FitParams, fit_dataset
 from landmarkdb.poses.metrics import compare
 from landmarkdb.poses.pairs import PairParams, compute_pairs
 from landmarkdb.poses.refine import RefineParams, refine_dataset
-from landmarkdb.poses.tables import keypoint_xy, read_truth
+from landmarkdb.poses.tables import keypoint_xy, poses_table, read_truth
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -88,26 +88,28 @@ def main() -> None:
         times["ours_refine"] = time.perf_counter() - start
         rows["ours_refined"] = (refined.q_cam_from_world, refined.centres, fit.registered)
 
-    targets = np.c_[np.asarray(poses.column("x")), np.asarray(poses.column("y")),
-                    np.zeros(len(names))]
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp:  # the pipeline's jobs, one after another
         tmp = Path(tmp)
         (tmp / "images").mkdir()
         matches = [np.c_[corr.matches(k)] for k in range(len(corr))]
         start = time.perf_counter()
-        summary = write_database(tmp / "database.db", camera, names, xy, corr.a, corr.b, matches,
-                                 min_num_inliers=cfg["colmap"]["min_num_inliers"],
-                                 max_error_px=cfg["colmap"]["max_error_px"], seed=cfg["seed"])
+        components, summary = write_component_databases(
+            tmp / "databases", camera, names, xy, corr.a, corr.b, matches,
+            min_num_inliers=cfg["colmap"]["min_num_inliers"], max_error_px=cfg["colmap"]["max_error_px"],
+            seed=cfg["seed"])
         times["colmap_database"] = time.perf_counter() - start
         times["colmap_verify"] = summary["verify_seconds"]
-        for mapper in ("incremental", "global"):
-            db = tmp / f"{mapper}.db"
-            shutil.copyfile(tmp / "database.db", db)
-            models, seconds = map_database(mapper, db, tmp / "images", tmp / mapper,
-                                           threads=args.threads, seed=cfg["seed"],
-                                           options=cfg["colmap"][mapper])
-            times[f"colmap_{mapper}_map"] = seconds
-            q, c, reg, model = metric_poses(models, names, targets)
+        for mapper in MAPPERS:
+            parts = []
+            for k, members in enumerate(components):
+                part = [names[i] for i in members]
+                (q, c, reg, model), mapped = map_component(
+                    mapper, tmp / "databases" / f"{k}.db", tmp / "images", tmp / mapper / str(k), part, poses,
+                    threads=args.threads, seed=cfg["seed"], options=cfg["colmap"][mapper])
+                parts.append((poses_table(f"colmap_{mapper}", part, q, c, reg, model=model), mapped,
+                              f"{mapper} component {k}"))
+            q, c, reg, model, merged = merge_components(names, parts)
+            times[f"colmap_{mapper}_map"] = merged["map_seconds"]
             rows[f"colmap_{mapper}"], model_of[f"colmap_{mapper}"] = (q, c, reg), model
 
     total = {"ours": times["ours_pairs"] + times["ours_fit"],

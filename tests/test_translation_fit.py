@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from landmarkdb.alignment import align_similarity
@@ -120,13 +120,19 @@ def test_unlinked_nodes_are_unregistered():
 
 @settings(max_examples=10, deadline=None)
 @given(nx=st.integers(2, 5), ny=st.integers(2, 4), seed=st.integers(0, 10_000))
+@example(nx=4, ny=4, seed=232)  # solvable from pair 0, not from the heaviest pair (a dead end)
 def test_random_grids_are_recovered_up_to_similarity(nx, ny, seed):
     rng = np.random.default_rng(seed)
     pos = grid_nodes(nx, ny, rng)
     u, v = near_pairs(pos, radius=0.4)
     T = directions(pos, u, v)
-    fit = fit_positions(len(pos), u, v, T, rng.uniform(0.1, 10, len(u)), **FIT, rng=rng)
-    if incrementally_solvable(len(pos), u, v, T, parallel_deg=5.0).all():
+    w = rng.uniform(0.1, 10, len(u))
+    fit = fit_positions(len(pos), u, v, T, w, **FIT, rng=rng)
+    heaviest_first = np.argsort(-w, kind="stable")  # where fit_positions starts the construction
+    reach = incrementally_solvable(len(pos), u[heaviest_first], v[heaviest_first], T[heaviest_first],
+                                   parallel_deg=5.0)
+    assert np.array_equal(fit.registered, reach)
+    if reach.all():
         assert aligned_error(fit.positions, pos).max() < 1e-6
 
 

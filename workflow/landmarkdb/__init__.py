@@ -5,7 +5,7 @@ Pure algorithms on arrays and Arrow tables; Snakemake and Parquet live only at t
 
     render.smk    render/         scene, room, textures, capture, raycast, presets, synthesize
     features.smk  features
-    classes.smk   classes/        equivalence, geometry, truth, tables, gather
+    classes.smk   classes/        equivalence, geometry, truth, tables, match, gather
     poses.smk     poses/          pairs, motion, image_matching, rotation_fit, translation_fit, fit,
                                   refine, colmap, metrics, tables
     filter.smk    filtering

@@ -530,6 +530,20 @@ def read_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
     return poses, camera
 
 
+def read_configured_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
+                            images_dir: str | os.PathLike, pose_graph: dict) -> tuple[pa.Table, Camera]:
+    """:func:`read_dataset` with the checks of the ``pose_graph`` config section (connectivity,
+    snap spacing, the position graph of a dataset without a grid, grid offset bound)."""
+    from .pose_graph import position_graph_settings
+
+    gridded = ((Path(poses_path).is_file() and has_grid_indices(poses_path))
+               or pose_graph["snap_spacing"] is not None)
+    position = position_graph_settings(pose_graph, gridded)
+    return read_dataset(poses_path, camera_path, images_dir, int(pose_graph["connectivity"]),
+                        pose_graph["snap_spacing"], PositionGraph(**position) if position else None,
+                        pose_graph.get("max_grid_offset"))
+
+
 def read_gray(path: str | os.PathLike, camera: Camera) -> np.ndarray:
     """An image as 8-bit grey, checked to be decodable and of the camera's size."""
     import cv2  # local: the dataset readers above do not need OpenCV

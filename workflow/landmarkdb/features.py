@@ -6,9 +6,17 @@ Descriptors are Lowe's 8-bit SIFT vectors (norm ~512). Keypoints are put in a ca
 
 from __future__ import annotations
 
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
 import cv2
 import numpy as np
 import pyarrow as pa
+
+from .camera import Camera
+from .dataset import probe_image, read_gray
+from .logs import progress
 
 DESCRIPTOR_SIZE = 128
 FEATURES_SCHEMA = pa.schema([
@@ -70,3 +78,33 @@ def chunk_members(n_items: int, n_chunks: int, chunk: int) -> range:
     """Indices of chunk ``chunk`` when ``n_items`` are cut into ``n_chunks`` contiguous chunks."""
     bounds = np.linspace(0, n_items, n_chunks + 1).round().astype(int)
     return range(int(bounds[chunk]), int(bounds[chunk + 1]))
+
+
+def sift_images(images_dir: str | os.PathLike, names: Sequence[str], camera: Camera, sift: dict,
+                label: str = "SIFT") -> pa.Table:
+    """SIFT (config section ``features.sift``) on the named images of ``images_dir``, in order,
+    as one features table; every image is fully checked before the first is processed."""
+    for name in names:
+        probe_image(Path(images_dir) / name, camera)
+    detector = sift_detector(sift)
+    tables = [features_table(name, *detect(detector, read_gray(Path(images_dir) / name, camera)))
+              for name in progress(names, len(names), label)]
+    return pa.concat_tables(tables) if tables else FEATURES_SCHEMA.empty_table()
+
+
+def keypoints_per_image(table: pa.Table, names: Sequence[str]) -> np.ndarray:
+    """Keypoints of each image of ``names`` in a features table (0 for an image without any)."""
+    per_image = dict(zip(*np.unique(table.column("image").to_numpy(zero_copy_only=False), return_counts=True)))
+    return np.array([per_image.get(n, 0) for n in names])
+
+
+def gather_chunks(chunks: Sequence[tuple[str, pa.Table, dict]]) -> tuple[pa.Table, dict]:
+    """The (path, table, provenance record) chunks as one table and one record holding every
+    chunk's inputs; a chunk made with other parameters or package versions is an error."""
+    first = chunks[0][2]
+    for path, _, record in chunks[1:]:
+        if record["params"] != first["params"] or record["versions"] != first["versions"]:
+            raise RuntimeError(f"{path}: made with other parameters or versions than the other chunks")
+    inputs = {key: value for _, _, record in chunks for key, value in record["inputs"].items()}
+    table = pa.concat_tables([table for _, table, _ in chunks])
+    return table, {**first, "inputs": dict(sorted(inputs.items()))}

@@ -16,6 +16,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.compute as pc
 
+from .dataset import unique_poses
 from .features import DESCRIPTOR_SIZE, FEATURES_SCHEMA, descriptors
 
 LANDMARKS_SCHEMA = pa.schema([
@@ -91,6 +92,17 @@ def _views(images: np.ndarray, counts: np.ndarray, xy: np.ndarray) -> list[int]:
     d = np.linalg.norm(xy[best][:, None] - xy[best][None], axis=2)
     i, j = np.unravel_index(int(np.argmax(d)), d.shape)  # first maximum: deterministic
     return sorted([int(best[i]), int(best[j])])
+
+
+def landmark_database(regions: pa.Table, classes: pa.Table, features: pa.Table, poses: pa.Table,
+                      fitted: pa.Table, method: str) -> pa.Table:
+    """The landmark database of one decomposition (:func:`build`): its regions table, the
+    classes and features tables (:func:`observations`), the poses table (nominal pose
+    positions) and poses.parquet, of which the poses of ``method`` are the views'."""
+    up = unique_poses(poses)
+    pose_xy = {int(p): (float(x), float(y)) for p, x, y in zip(up["pose"], up["x"], up["y"])}
+    return build(regions, observations(classes, features), pose_xy,
+                 fitted.filter(pc.equal(fitted.column("method"), method)))
 
 
 def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, float]],

@@ -77,6 +77,16 @@ class RegionParams:
     graph: PositionGraph | None  # a dataset without a grid: the position graph
 
 
+def dataset_world(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
+                  connectivity: int, graph: PositionGraph | None = None) -> tuple[World, np.ndarray]:
+    """:func:`visibility_world` of a dataset: ``poses`` as ``dataset.unique_poses`` gives them
+    (their graph: the grid of ``connectivity``, or the position graph ``graph``),
+    ``pose_index``/``class_id`` the visibility rows."""
+    xy = np.c_[poses["x"], poses["y"]]
+    adjacency = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, connectivity, graph)
+    return visibility_world(adjacency, xy, pose_index, class_id)
+
+
 def decompose_dataset(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
                       algorithm: str, k: int, eps: int, params: RegionParams
                       ) -> tuple[World, np.ndarray, Decomposition]:
@@ -84,9 +94,7 @@ def decompose_dataset(poses: dict[str, np.ndarray], pose_index: np.ndarray, clas
     ``dataset.unique_poses`` gives them, ``pose_index``/``class_id`` the visibility rows. Returns
     the world, the class id of each of its feature columns and the checked decomposition; an
     invalid one is a RuntimeError."""
-    xy = np.c_[poses["x"], poses["y"]]
-    adjacency = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, params.connectivity, params.graph)
-    world, classes = visibility_world(adjacency, xy, pose_index, class_id)
+    world, classes = dataset_world(poses, pose_index, class_id, params.connectivity, params.graph)
     dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
                     params.holes)
     problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)

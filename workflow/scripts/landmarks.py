@@ -7,22 +7,19 @@ import pyarrow.compute as pc
 
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
-from landmarkdb.dataset import read_poses, unique_poses
-from landmarkdb.landmarks import build, landmarks_metrics, observations
+from landmarkdb.dataset import read_poses
+from landmarkdb.landmarks import landmark_database, landmarks_metrics
 from landmarkdb.logs import log
 
 
 def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     setting = snakemake.wildcards.setting
-    poses = unique_poses(read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"]))
-    pose_xy = {int(p): (float(x), float(y)) for p, x, y in zip(poses["pose"], poses["x"], poses["y"])}
-    fitted = read_parquet(inp.fitted)
     method = snakemake.params.downstream
-    fitted = fitted.filter(pc.equal(fitted.column("method"), method))
-    obs = observations(read_parquet(inp.classes, ["image", "keypoint", "pose", "class"]),
-                       read_parquet(inp.features, ["image", "keypoint", "x", "y", "descriptor"]))
-    table = build(read_parquet(inp.regions), obs, pose_xy, fitted)
+    table = landmark_database(read_parquet(inp.regions), read_parquet(inp.classes, ["image", "keypoint", "pose", "class"]),
+                              read_parquet(inp.features, ["image", "keypoint", "x", "y", "descriptor"]),
+                              read_poses(inp.poses, snakemake.config["pose_graph"]["snap_spacing"]),
+                              read_parquet(inp.fitted), method)
     write_parquet(table, out.landmarks, stage="landmarks",
                   params={"setting": setting, "downstream": method},
                   inputs={k: inp[k] for k in inp.keys()})

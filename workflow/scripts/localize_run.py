@@ -1,48 +1,33 @@
 """Snakemake script of rules localize_setting and localize_full: localize every query.
 
-The methods of each rule are composed in :mod:`landmarkdb.localize.runs` (``run_full``,
-``run_setting``); this script reads the inputs, calls it and writes one table per method.
+The methods of each rule are composed in :mod:`landmarkdb.localize.runs` (``run_database``);
+this script reads the inputs, calls it and writes one table per method.
 """
-
-import re
 
 import numpy as np
 
 from landmarkdb import stage
 from landmarkdb.artifacts import provenance, read_parquet, write_parquet, write_seconds
-from landmarkdb.dataset import read_camera, read_poses, unique_poses
-from landmarkdb.landmarks import LANDMARKS_SCHEMA
+from landmarkdb.dataset import read_camera, read_poses
 from landmarkdb.localize.queries import read_queries
-from landmarkdb.localize.runs import RunParams, Scene, run_full, run_setting
-from landmarkdb.localize.tables import (SECONDS_MEANING, camera_height, estimates_table,
-                                        nearest_grid_pose, read_query_features)
+from landmarkdb.localize.runs import RunParams, query_scene, run_database
+from landmarkdb.localize.tables import SECONDS_MEANING, estimates_table, read_query_features
 from landmarkdb.logs import log
 
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
     cfg = par.localize
-    params = RunParams.from_config(cfg)
     queries = read_queries(par.queries)
     query_list = read_query_features(inp.query_features, queries.images, queries.offset_deg,
                                      queries.query, len(queries.pose))
-    fitted = read_parquet(inp.fitted)
-    fitted = fitted.filter(fitted.column("method").to_numpy(zero_copy_only=False) == "ours")
-    members = read_parquet(inp.members)
-    points = read_parquet(inp.points)
     db_poses = read_poses(inp.poses, par.snap)
-    up = unique_poses(db_poses)
-    scene = Scene(queries, query_list, read_camera(inp.query_camera), camera_height(fitted),
-                  nearest_grid_pose(up["pose"], np.c_[up["x"], up["y"]], queries.truth_xy))
+    scene = query_scene(queries, query_list, read_camera(inp.query_camera), read_parquet(inp.fitted), db_poses)
+    database = "full" if snakemake.rule == "localize_full" else snakemake.wildcards.setting
+    runs = run_database(database, read_parquet(inp.points), read_parquet(inp.members), db_poses,
+                        read_parquet(inp.regions) if database != "full" else None, scene,
+                        RunParams.from_config(cfg))
     record_inputs = {k: inp[k] for k in inp.keys() if k != "images"}
-
-    if snakemake.rule == "localize_full":
-        runs = run_full(points, members, db_poses, scene, params)
-    else:
-        setting = snakemake.wildcards.setting
-        k = int(re.search(r"_k(\d+)_e\d+$", setting).group(1))
-        runs = run_setting(setting, k, LANDMARKS_SCHEMA.empty_table(), read_parquet(inp.regions), points,
-                           members, scene, params)
     for key, run in runs.items():
         db, estimates = run.db, run.estimates
         table = estimates_table(queries.pose, queries.protocol, estimates, run.region_has_nearest)

@@ -59,6 +59,15 @@ def feature_poses(feature_image: np.ndarray, poses: pa.Table, source: str) -> np
     return image_pose_index(poses)[feature_image_rows(feature_image, poses, source)]
 
 
+def class_ids(classes: pa.Table, features: pa.Table, source: str) -> np.ndarray:
+    """The retained class of every row of features.parquet (-1: none) from classes.parquet, whose
+    rows must be the features' rows (as the classes stage writes them)."""
+    if not (classes.column("image").equals(features.column("image"))
+            and classes.column("keypoint").equals(features.column("keypoint"))):
+        raise InputError(source, "rows do not match features.parquet (rerun the classes stage)")
+    return classes.column("class").fill_null(-1).to_numpy().astype(np.int64)
+
+
 def descriptor_matrix(features: pa.Table, source: str) -> np.ndarray:
     """(N, 128) uint8 descriptors of a features table; InputError if the column has another type."""
     col = features.column("descriptor")

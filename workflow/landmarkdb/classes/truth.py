@@ -34,8 +34,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+import pyarrow as pa
+
 from ..camera import Camera
+from ..errors import InputError
+from ..pose_graph import PositionGraph, graph_distances
 from .equivalence import sorted_unique, unique_pairs
+from .tables import feature_poses, pose_graph
+from ..render.capture import camera_pose
 from ..render.raycast import raycast
 from ..render.scene import Scene
 from ..thesis import MIN_POSES as THESIS_MIN_POSES
@@ -230,3 +236,24 @@ def evaluate(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray, 
 
 def _ratio(num: int, den: int) -> float | None:
     return float(num) / float(den) if den else None
+
+
+def score_dataset(scene: Scene, camera: Camera, cameras: pa.Table, poses: pa.Table, features: pa.Table,
+                  class_ids: Mapping[str, np.ndarray], tol: Tolerances, eps: int, connectivity: int,
+                  graph: PositionGraph | None = None, *, features_source: str = "features.parquet",
+                  cameras_source: str = "gt/cameras.parquet") -> dict[str, dict]:
+    """:func:`evaluate` of each labelling in ``class_ids`` (name -> class id per row of
+    ``features``, -1 for none) on a rendered dataset: ``cameras`` holds the true camera of every
+    image, ``poses`` the poses table and its pose graph (``connectivity``, ``graph``)."""
+    _, adjacency = pose_graph(poses, connectivity, graph)
+    image = features.column("image").to_numpy(zero_copy_only=False)
+    feature_pose = feature_poses(image, poses, features_source)
+    cam_poses = {name: camera_pose(cameras, row) for row, name in enumerate(cameras.column("image").to_pylist())}
+    missing = set(np.unique(image)) - set(cam_poses)
+    if missing:
+        raise InputError(cameras_source, f"no true camera for {len(missing)} image(s), e.g. {min(missing)!r}")
+    uv = np.c_[features.column("x"), features.column("y")]
+    truth = keypoint_truth(scene, camera, image, uv, np.asarray(features.column("size")), cam_poses)
+    angle = np.asarray(features.column("angle"))
+    same = true_pairs(truth, angle, feature_pose, graph_distances(adjacency, limit=eps), eps, tol)
+    return {name: evaluate(truth, angle, feature_pose, ids, same, tol) for name, ids in class_ids.items()}

@@ -167,6 +167,18 @@ def subset(db: LandmarkDatabase, classes: np.ndarray, name: str) -> LandmarkData
                             new_row[db.descriptor_point[d_keep]], None, image, db.images)
 
 
+def named_database(name: str, points: pa.Table, members: pa.Table, descriptors: str,
+                   landmarks: pa.Table | None = None, regions: pa.Table | None = None) -> LandmarkDatabase:
+    """The database a tracking or localize job names: ``full``, or a region setting's (its
+    landmarks and regions tables); a setting without regions has no landmark to match."""
+    if name == "full":
+        return full_database(points, members, descriptors=descriptors, name="full")
+    if regions.num_rows:
+        return region_database(landmarks, regions, points, members, descriptors=descriptors, name=name)
+    return LandmarkDatabase(name, np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 128), np.float32),
+                            np.zeros(0, np.int64), Regions((), np.zeros(0, np.int64), (), (), ()))
+
+
 def _overlap_neighbours(region: np.ndarray, pose: np.ndarray, n_regions: int) -> tuple[np.ndarray, ...]:
     """Per region the other regions sharing one of its poses (sorted)."""
     order = np.lexsort((region, pose))

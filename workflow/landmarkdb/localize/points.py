@@ -131,3 +131,31 @@ def member_inputs(classes: pa.Table, features: pa.Table, fitted: pa.Table, names
     cls = np.asarray(classes.column("class").take(pa.array(rows)), np.int64)
     return rows, cls, {"u": floats("x"), "v": floats("y"), "size": floats("size"),
                        "q_cam_from_world": q[img], "centres": centres[img]}
+
+
+def triangulate_dataset(camera: Camera, classes: pa.Table, features: pa.Table, fitted: pa.Table,
+                        names: list[str], params: PointParams, source: str) -> tuple[Points, dict]:
+    """Every retained class of the stage tables (as for :func:`member_inputs`) triangulated, and
+    the summary the points metrics fragment reports."""
+    _, cls, kwargs = member_inputs(classes, features, fitted, names, source)
+    points = triangulate(camera, cls, params=params, **kwargs)
+    err = np.asarray(points.table.column("reprojection_error_px"))
+    used = np.asarray(points.table.column("members_used"))
+    summary = {"classes": int(len(np.unique(cls))), "points": points.table.num_rows,
+               "members": int(len(cls)), "members_used": int(points.used.sum()),
+               "reprojection_error_px_median": float(np.median(err)) if len(err) else None,
+               "members_used_median": float(np.median(used)) if len(used) else None,
+               **vars(params)}
+    return points, summary
+
+
+def refined_class_ids(camera: Camera, classes: pa.Table, features: pa.Table, fitted: pa.Table,
+                      names: list[str], params: PointParams, source: str) -> tuple[np.ndarray, np.ndarray]:
+    """Class id of every row of classes.parquet (-1: none) before and after the triangulation
+    (a member its point does not use loses its class): what rule points_truth scores."""
+    rows, cls, kwargs = member_inputs(classes, features, fitted, names, source)
+    points = triangulate(camera, cls, params=params, **kwargs)
+    before = classes.column("class").fill_null(-1).to_numpy().astype(np.int64)
+    after = np.full_like(before, -1)
+    after[rows[points.used]] = before[rows[points.used]]
+    return before, after

@@ -11,6 +11,7 @@ shared inputs (members.parquet, points.parquet); each query's RANSAC draws from 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -18,11 +19,14 @@ import numpy as np
 import pyarrow as pa
 
 from ..camera import Camera
+from ..dataset import unique_poses
+from ..landmarks import LANDMARKS_SCHEMA
 from ..logs import progress
 from .database import LandmarkDatabase, full_database, image_poses, region_database, subset, visibility_rows
 from .localizer import Estimate, LocalizeParams, Query, localize_full, localize_regions, nearest_pose
 from .queries import QuerySet, path_order
 from .selection import k_cover, random_subset, summarization_ilp
+from .tables import camera_height, nearest_grid_pose
 
 
 @dataclass(frozen=True)
@@ -61,6 +65,15 @@ class MethodRun:
     db: LandmarkDatabase
     estimates: list[Estimate]
     region_has_nearest: list[bool | None]
+
+
+def query_scene(queries: QuerySet, query_list: list[Query], camera: Camera, fitted: pa.Table,
+                db_poses: pa.Table) -> Scene:
+    """The :class:`Scene` of a query set against a database: ``fitted`` is poses.parquet (the
+    cameras' height), ``db_poses`` the database's poses table (each query's nearest pose)."""
+    up = unique_poses(db_poses)
+    nearest = nearest_grid_pose(up["pose"], np.c_[up["x"], up["y"]], queries.truth_xy)
+    return Scene(queries, query_list, camera, camera_height(fitted), nearest)
 
 
 def _rng(seed: int, q: int, salt: int) -> np.random.Generator:
@@ -143,3 +156,16 @@ def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, po
         db = subset(full, chosen, f"{method}_{setting}")
         out[method] = _method(db.name, db, _run(db.name, db, _full_solver(scene, params), n_queries), scene)
     return out
+
+
+def run_database(database: str, points: pa.Table, members: pa.Table, db_poses: pa.Table,
+                 regions: pa.Table | None, scene: Scene, params: RunParams) -> dict[str, MethodRun]:
+    """The methods of one localize job: :func:`run_full` for ``full``, else :func:`run_setting`
+    of the region setting ``<algorithm>_k<k>_e<eps>`` (its regions table; no model views)."""
+    if database == "full":
+        return run_full(points, members, db_poses, scene, params)
+    found = re.search(r"_k(\d+)_e\d+$", database)
+    if found is None:
+        raise ValueError(f"{database!r} is not a region setting <algorithm>_k<k>_e<eps>")
+    return run_setting(database, int(found[1]), LANDMARKS_SCHEMA.empty_table(), regions, points, members,
+                       scene, params)

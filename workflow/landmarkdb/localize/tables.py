@@ -74,11 +74,11 @@ def estimates_table(pose, protocol, estimates, region_has_nearest) -> pa.Table:
 
 
 def camera_height(fitted: pa.Table) -> float:
-    """The database cameras' height in the fitted frame: median centre z of the registered images
-    (the planar solver's known height)."""
+    """The database cameras' height in the fitted frame (poses.parquet): median centre z of the
+    images method ours registered (the planar solver's known height)."""
     import numpy as np
 
-    reg = fitted.filter(fitted.column("registered"))
+    reg = fitted.filter(pc.and_(pc.equal(fitted.column("method"), "ours"), fitted.column("registered")))
     if reg.num_rows == 0:
         raise InputError("poses.parquet", "no registered image of method ours")
     return float(np.median(np.asarray(reg.column("center_z"))))

@@ -19,6 +19,7 @@ coordinates, and so every pose, are unchanged.
 
 from __future__ import annotations
 
+import shutil
 import time
 from pathlib import Path
 
@@ -224,6 +225,31 @@ def metric_poses(models: list[pycolmap.Reconstruction], names: list[str], target
         qk, ck = align_poses(qk, ck, reg, targets)
         q[reg], c[reg], model[reg] = qk[reg], ck[reg], k
     return q, c, model >= 0, model
+
+
+def map_component(mapper: str, database: str | Path, image_dir: str | Path, model_dir: str | Path,
+                  names: list[str], poses: pa.Table, *, threads: int, seed: int,
+                  options: dict[str, bool | int | float] | None = None
+                  ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], dict]:
+    """COLMAP's ``mapper`` on the database of one image-graph component (its images ``names``),
+    run on a copy in ``model_dir`` (the mapper writes to its database; the models go to
+    ``model_dir/sparse/<k>/``). Returns :func:`metric_poses` of every model it built, aligned
+    onto the nominal positions of ``poses`` (poses table), and the job's summary."""
+    model_dir = Path(model_dir)
+    model_dir.mkdir(parents=True, exist_ok=True)
+    copy = model_dir / "database.db"
+    shutil.copyfile(database, copy)
+    row = {name: r for r, name in enumerate(poses.column("image").to_pylist())}
+    rows = [row[name] for name in names]
+    targets = np.c_[np.asarray(poses.column("x"))[rows], np.asarray(poses.column("y"))[rows], np.zeros(len(names))]
+    models, seconds = map_database(mapper, copy, image_dir, model_dir / "sparse", threads=threads, seed=seed,
+                                   options=options)
+    placed = metric_poses(models, names, targets)
+    summary = {"map_seconds": seconds, "registered": int(placed[2].sum()),
+               "points3D": sum(rec.num_points3D() for rec in models),
+               "models": [{"sparse": k, "images": rec.num_reg_images(), "points3D": rec.num_points3D()}
+                          for k, rec in enumerate(models)]}
+    return placed, summary
 
 
 def merge_components(names: list[str], components: list[tuple[pa.Table, dict, str]]

@@ -14,13 +14,18 @@
   sets unchanged), where every algorithm runs at δ = 0 too; rows carry ``instance = "window"``.
 * :func:`batch_table` / :func:`unbatch`: several worlds' visibility tables
   (``simulator.world_to_table``) as one Arrow table with a ``world`` column, and back.
+* :class:`SimParams` and the three jobs of the experiment composed from the above:
+  :func:`world_batch` (rule simulate_worlds), :func:`decompose_batch` (simulate_decompose) and
+  :func:`optimum_batch` (simulate_optimum), plus :func:`plot_decomposition` (simulate_plot).
 """
 
 from __future__ import annotations
 
 import json
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -28,13 +33,17 @@ import pyarrow.compute as pc
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ..decomposition import (Incidence, check_decomposition, components, decompose, eps_covered,
-                            k_coverable)
+from ..decomposition import (Incidence, check_decomposition, components, coverage, decompose,
+                            eps_covered, k_coverable)
 from ..decomposition.exact import solve_exact
 from ..errors import InputError
-from . import world_from_table
-from .table import META_KEY
+from ..logs import log
 from ..world import Decomposition, World
+from .generate import WorldGeometry, generate_world, world_rng
+from .settings import SettingParams, settings_from_config
+from .table import META_KEY, world_from_table, world_to_table
+
+CHECK_EVERY = 5  # decompose_batch verifies every decomposition of every 5th world of a batch
 
 BATCH_KEY = b"landmarkdb.worlds"
 EXACT = "MILP"  # the algorithm name of the exact optimum's own rows
@@ -103,12 +112,6 @@ def _base(name: str, setting: int, w: int, instance: str, world: World) -> dict:
             "poses": world.n_poses, "features": world.n_features,
             "features_per_pose": float(per_pose.mean()) if world.n_poses else 0.0,
             "optimum": None, "optimum_status": None, "optimum_bound": None}
-
-
-def runs_of(sim: dict) -> list[tuple[int, str]]:
-    """The (δ, hole mode) runs of the ``simulate`` config: the thesis's rule at ``delta`` (Table
-    8.2), then bounded holes at each of ``bounded_deltas``."""
-    return [(sim["delta"], "thesis"), *[(d, "bounded") for d in sim["bounded_deltas"]]]
 
 
 def world_rows(name: str, setting: int, w: int, world: World, algorithms: Sequence[str], k: int,
@@ -200,3 +203,108 @@ def unbatch(table: pa.Table, source: str) -> Iterator[tuple[int, World, np.ndarr
         sub = sub.replace_schema_metadata({META_KEY: json.dumps({"n_features": counts[key]}).encode()})
         world, ij = world_from_table(sub, f"{source} (world {w})")
         yield w, world, ij
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """The ``simulate`` config section as the experiment's jobs use it."""
+
+    settings: Mapping[str, SettingParams]
+    seed: int
+    algorithms: tuple[str, ...]
+    k: int
+    eps: int
+    delta: int
+    bounded_deltas: tuple[int, ...]
+    phi: float
+    first_world: int
+    optimum_worlds: int
+    window: int
+    time_limit_s: float
+    node_limit: int
+
+    @classmethod
+    def from_config(cls, sim: Mapping[str, Any]) -> "SimParams":
+        opt = sim["optimum"]
+        return cls(settings_from_config(sim), int(sim["seed"]), tuple(sim["algorithms"]), int(sim["k"]),
+                   int(sim["eps"]), int(sim["delta"]), tuple(int(d) for d in sim["bounded_deltas"]),
+                   float(sim["phi"]), int(sim["first_world"]), int(opt["worlds"]), int(opt["window"]),
+                   float(opt["time_limit_s"]), int(opt["node_limit"]))
+
+    def setting(self, name: str, source: str = "config.yaml:simulate.settings") -> SettingParams:
+        """The setting called ``name``; an error naming ``source`` when there is none."""
+        if name not in self.settings:
+            raise InputError(source, f"no setting named {name!r}")
+        return self.settings[name]
+
+    @property
+    def runs(self) -> list[tuple[int, str]]:
+        """The (δ, hole mode) runs: the thesis's rule at ``delta`` (Table 8.2), then bounded holes
+        at each of ``bounded_deltas``."""
+        return [(self.delta, "thesis"), *[(d, "bounded") for d in self.bounded_deltas]]
+
+    def world(self, name: str, w: int) -> tuple[World, WorldGeometry]:
+        """World ``w`` of setting ``name``: the same world in any batch and any benchmark."""
+        params = self.setting(name)
+        return generate_world(params, world_rng(self.seed, params.setting, w))
+
+
+def world_batch(params: SimParams, name: str, worlds: Iterable[int]) -> pa.Table:
+    """The worlds ``worlds`` of setting ``name`` as one :func:`batch_table` table."""
+    tables = []
+    for w in worlds:
+        world, geometry = params.world(name, w)
+        log.info("%s world %d: %d poses, %d features", name, w, world.n_poses, world.n_features)
+        tables.append((w, world_to_table(world, geometry)))
+    return batch_table(tables)
+
+
+def decompose_batch(params: SimParams, name: str, batch: pa.Table, source: str) -> pa.Table:
+    """Rows of every algorithm in every (δ, hole mode) run on every world of a batch of setting
+    ``name``; the decompositions of every ``CHECK_EVERY``-th world are verified."""
+    setting = params.setting(name).setting
+    warm_up(params.algorithms, params.k, params.eps)
+    rows = []
+    for n, (w, world, _) in enumerate(unbatch(batch, source)):
+        new = world_rows(name, setting, w, world, params.algorithms, params.k, params.eps, params.runs,
+                         params.phi, params.seed, n % CHECK_EVERY == 0)
+        log.info("%s world %d: %s", name, w, ", ".join(
+            f"{r['algorithm']}@{r['holes']} {r['delta']} {r['regions']}" for r in new))
+        rows += new
+    return rows_table(rows)
+
+
+def optimum_batch(params: SimParams, name: str, batches: Iterable[tuple[str, pa.Table]]) -> pa.Table:
+    """Rows of the exact optimum and every algorithm on a window of each of the first
+    ``optimum_worlds`` reported worlds found in ``batches`` ((source, table) pairs)."""
+    setting = params.setting(name).setting
+    warm_up(params.algorithms, params.k, params.eps)
+    rows = []
+    for source, batch in batches:
+        for w, world, ij in unbatch(batch, source):
+            if w >= params.first_world + params.optimum_worlds:
+                continue
+            new = optimum_rows(name, setting, w, world, ij, params.window, params.algorithms, params.k,
+                               params.eps, params.phi, params.seed, params.time_limit_s, params.node_limit)
+            exact = next(r for r in new if r["algorithm"] == EXACT)
+            log.info("%s world %d window (%d poses): %s %s regions in %.1f s; %s", name, w,
+                     exact["poses"], exact["optimum_status"], exact["optimum"], exact["seconds"],
+                     ", ".join(f"{r['algorithm']} {r['regions']}" for r in new if r is not exact))
+            rows += new
+    return rows_table(rows)
+
+
+def plot_decomposition(params: SimParams, name: str, w: int, algorithm: str):
+    """Figure of world ``w`` of setting ``name`` with ``algorithm``'s decomposition (reports/sim/world.png)."""
+    from .plot import plot_world  # matplotlib only where a figure is drawn
+
+    if algorithm not in params.algorithms:
+        raise InputError("config.yaml:simulate.plot.algorithm", f"{algorithm!r} is not one of simulate.algorithms")
+    setting = params.setting(name, "config.yaml:simulate.plot.setting").setting
+    world, geometry = params.world(name, w)
+    rng = algorithm_rng(params.seed, setting, w, params.algorithms.index(algorithm))
+    dec = decompose(world, algorithm, params.k, params.eps, params.delta, rng=rng, phi=params.phi)
+    title = (f"setting {setting} ({name}), world {w}: {algorithm}, {len(dec)} regions, coverage "
+             f"{coverage(world, dec, params.k, params.eps):.2f} (k={params.k}, eps={params.eps}, "
+             f"holes bounded by delta={params.delta})")
+    return plot_world(world, geometry, dec, title=title)

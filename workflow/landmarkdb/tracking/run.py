@@ -24,7 +24,8 @@ from .geometry import Rig
 from .mcl import MCL, MCLParams
 from .motion import OdometryNoise, dead_reckoning
 from .observation import LikelihoodParams, Observation, log_likelihood
-from .protocol import Sequence
+from .protocol import Sequence, kidnap_sequence
+from .recording import Recording
 from .settings import TrackingSettings
 
 
@@ -167,3 +168,24 @@ def run_trackers(seq: Sequence, data: FrameMatches, frames: list[Query], db: Lan
                                                      localizer, localize_seed),
         }
     return tracks
+
+
+def recorded_sequence(rec: Recording, settings: TrackingSettings, trajectory: str) -> tuple[Sequence, list[int]]:
+    """The sequence the trackers see on a recording (kidnapping spliced in, drawn from the
+    trajectory's own generator) and the salt of that generator, which seeds the filters too."""
+    salt = [settings.seed, 17, sum(map(ord, trajectory))]
+    return kidnap_sequence(rec.truth, rec.odometry, settings.protocol, np.random.default_rng(salt)), salt
+
+
+def track_recording(rec: Recording, frames: list[Query], db: LandmarkDatabase, camera: Camera, height_m: float,
+                    floor: FreeFloor, settings: TrackingSettings, localizer: LocalizeParams,
+                    localize_seed: int, trajectory: str) -> tuple[Sequence, dict[tuple[str, str], Track]]:
+    """Every tracker of :func:`run_trackers` on one recording (``frames``: its images' features
+    per recorded frame) with one database; the rig is the recording's, at ``height_m``."""
+    seq, salt = recorded_sequence(rec, settings, trajectory)
+    cams = np.asarray(rec.images.column("camera"))
+    frame_of_image = np.asarray(rec.images.column("frame"))
+    frame_cams = [cams[frame_of_image == f] for f in range(len(rec.truth))]
+    data = match_frames(db, frames, frame_cams, len(rec.offsets_deg), localizer.ratio)
+    rig = Rig(camera, height_m, rec.offsets_deg)
+    return seq, run_trackers(seq, data, frames, db, camera, rig, floor, settings, localizer, localize_seed, salt)

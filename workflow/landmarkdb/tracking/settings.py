@@ -5,7 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pyarrow as pa
 
+from ..dataset import unique_poses
 from ..localize.queries import sampling_area
 from .ekf import EKFParams
 from .floor import FreeFloor
@@ -55,3 +57,12 @@ def dataset_floor(xy: np.ndarray, floor_cfg: dict) -> FreeFloor:
     m = float(floor_cfg["margin_m"])
     lo, hi = np.min(xy, axis=0) - m, np.max(xy, axis=0) + m
     return FreeFloor.from_boxes((lo[0], lo[1], hi[0], hi[1]), [], 0.0)
+
+
+def trajectory_floor(preset: dict | None, tracking_cfg: dict, dataset: str, poses: pa.Table) -> FreeFloor:
+    """Free floor of a dataset's trajectories: the preset's (with its trajectories' margin) when
+    the dataset is a rendered preset, else the one of the database poses (poses table)."""
+    if preset is not None:
+        return preset_floor(preset, tracking_cfg["floor"], tracking_cfg["trajectories"][dataset]["margin_m"])
+    up = unique_poses(poses)
+    return dataset_floor(np.c_[up["x"], up["y"]], tracking_cfg["floor"])

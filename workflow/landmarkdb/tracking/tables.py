@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections import defaultdict
+from collections.abc import Iterable
+
 import numpy as np
 import pyarrow as pa
 
-from .protocol import ProtocolParams, Sequence, errors
+from .protocol import FrameScores, ProtocolParams, Sequence, errors, summarize
 from .run import Track
 
 TRACK_SCHEMA = pa.schema([
@@ -37,3 +40,23 @@ def track_table(seq: Sequence, track: Track, params: ProtocolParams) -> pa.Table
         "matches": track.matches.astype(np.int32), "used": track.used.astype(np.int32),
     }
     return pa.table(cols, schema=TRACK_SCHEMA)
+
+
+def tracking_metrics(tracks: Iterable[tuple[str, pa.Table, list[float], dict | None]], protocol: dict) -> dict:
+    """The "tracking" metrics fragment: per method, summed over its trajectories and per
+    trajectory. ``tracks``: (file stem ``<method>_<trajectory>``, per-frame table of
+    ``TRACK_SCHEMA``, its frames' seconds, its database record) of every tracking table."""
+    params = ProtocolParams(**protocol)
+    runs, databases = defaultdict(dict), {}
+    for stem, t, seconds, database in tracks:
+        method, trajectory = stem.rsplit("_", 1)
+        after = np.asarray(t.column("after_kidnap"))
+        runs[method][trajectory] = FrameScores(
+            np.asarray(t.column("position_error_m")), np.asarray(t.column("heading_error_deg")),
+            np.asarray(seconds), np.asarray(t.column("matches")), int(np.argmax(after)) if after.any() else None)
+        databases[method] = database
+    methods = {method: {"database": databases[method],
+                        **summarize([by_trajectory[k] for k in sorted(by_trajectory)], params),
+                        "trajectories": {k: summarize([v], params) for k, v in sorted(by_trajectory.items())}}
+               for method, by_trajectory in sorted(runs.items())}
+    return {"tracking": {"protocol": protocol, "methods": methods}}

@@ -28,7 +28,7 @@ Scores (SPEC §3.8 reports 1 wrong feature in 897 classes):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +46,7 @@ from ..render.raycast import raycast
 from ..render.scene import Scene
 from ..thesis import MIN_POSES as THESIS_MIN_POSES
 
+_CHUNK = 20_000  # query keypoints per step of the pair search (_near_pairs)
 
 
 @dataclass(frozen=True)
@@ -132,28 +133,41 @@ def _pairs_in_groups(starts: np.ndarray, sizes: np.ndarray) -> tuple[np.ndarray,
     return np.concatenate(p), np.concatenate(q), np.concatenate(g)
 
 
-def _near_pairs(truth: KeypointTruth, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
-    """A superset of the keypoint pairs close enough to be one scene feature (i < j).
+def _near_pairs(truth: KeypointTruth, tol: Tolerances,
+                keep: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+                chunk: int = _CHUNK) -> tuple[np.ndarray, np.ndarray]:
+    """A superset of the keypoint pairs close enough to be one scene feature (i < j), sorted.
 
     All pairs within tolerance_m, plus, among keypoints large enough for the relative tolerance
-    to matter, the pairs within tolerance_rel times the size of the larger one (which bounds the
-    radius of the pair, tolerance_rel times the mean size).
+    to matter, the pairs within tolerance_rel times the size of either (which bounds the radius
+    of the pair, tolerance_rel times the mean size). ``keep(i, j)`` (a mask), when given, is
+    applied while the pairs are found, ``chunk`` query keypoints at a time: a point seen from
+    many poses gives pairs quadratic in its views, most of them farther apart than eps, so
+    memory stays bounded by the pairs kept.
     """
     ok = np.flatnonzero(truth.surface >= 0)
-    pairs = [ok[cKDTree(truth.points[ok]).query_pairs(tol.tolerance_m, output_type="ndarray")]]
     size = truth.metric_size
     # a pair's radius exceeds tolerance_m only if its mean size does, so both sizes exceed `floor`
     floor = 2 * tol.tolerance_m / max(tol.tolerance_rel, 1e-12) / (1 + tol.scale_ratio)
-    big = ok[size[ok] >= floor]
-    if len(big) > 1 and tol.tolerance_rel > 0:
-        radius = tol.tolerance_rel * size[big]
-        hits = cKDTree(truth.points[big]).query_ball_point(truth.points[big], radius)
-        lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
-        a = np.repeat(big, lens)
-        b = big[np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(lens.sum()))]
-        pairs.append(np.c_[a, b][a != b])
-    p = np.sort(np.concatenate(pairs).reshape(-1, 2), axis=1)
-    code, _ = sorted_unique(p[:, 0] * len(size) + p[:, 1])
+    big = ok[size[ok] >= floor] if tol.tolerance_rel > 0 else ok[:0]
+    searches = [(ok, np.full(len(ok), tol.tolerance_m))]
+    if len(big) > 1:
+        searches.append((big, tol.tolerance_rel * size[big]))
+    codes = []
+    for members, radius in searches:
+        tree = cKDTree(truth.points[members])
+        for start in range(0, len(members), chunk):
+            rows = np.arange(start, min(start + chunk, len(members)))
+            hits = tree.query_ball_point(truth.points[members[rows]], radius[rows])
+            lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
+            a = members[np.repeat(rows, lens)]
+            b = members[np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(lens.sum()))]
+            a, b = np.minimum(a, b), np.maximum(a, b)
+            mask = a != b
+            if keep is not None:
+                mask &= keep(a, b)
+            codes.append(a[mask] * len(size) + b[mask])
+    code, _ = sorted_unique(np.concatenate(codes) if codes else np.zeros(0, np.int64))
     return code // len(size), code % len(size)
 
 
@@ -163,10 +177,11 @@ def true_pairs(truth: KeypointTruth, angle: np.ndarray, feature_pose: np.ndarray
 
     pose_distance: (n_poses, n_poses) hop distances (-1 beyond eps or unreachable).
     """
-    i, j = _near_pairs(truth, tol)
-    d = pose_distance[feature_pose[i], feature_pose[j]]
-    keep = (d >= 1) & (d <= eps)
-    i, j = i[keep], j[keep]
+    def within_eps(i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        d = pose_distance[feature_pose[i], feature_pose[j]]
+        return (d >= 1) & (d <= eps)
+
+    i, j = _near_pairs(truth, tol, within_eps)
     same = same_feature(truth, angle, i, j, tol)
     i, j = i[same], j[same]
     return np.minimum(i, j), np.maximum(i, j)

@@ -21,11 +21,10 @@ import yaml
 
 from landmarkdb.artifacts import read_parquet
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
-from landmarkdb.dataset import has_grid_indices, pose_rows, read_poses, unique_poses
+from landmarkdb.dataset import configured_position_graph, pose_rows, read_poses, unique_poses
 from landmarkdb.decomposition import (ALGORITHMS, check_decomposition, coverage, decompose,
                                       largest_hole)
 from landmarkdb.decomposition.exact import solve_exact
-from landmarkdb.pose_graph import PositionGraph, position_graph_settings
 from landmarkdb.regions import dataset_world
 from landmarkdb.simulator.runs import window
 
@@ -38,10 +37,8 @@ def load(dataset: Path, pose_graph: dict):
     source = str(dataset / "visibility_filtered.parquet")
     vis = read_parquet(source, ["pose", "class"], VISIBILITY_SCHEMA)
     index = pose_rows(poses["pose"], vis.column("pose"), source)
-    gridded = has_grid_indices(dataset / "poses.csv") or pose_graph["snap_spacing"] is not None
-    position = position_graph_settings(pose_graph, gridded)
     world, _ = dataset_world(poses, index, np.asarray(vis.column("class")), pose_graph["connectivity"],
-                             PositionGraph(**position) if position else None)
+                             configured_position_graph(dataset / "poses.csv", pose_graph))
     return world, np.c_[poses["grid_i"], poses["grid_j"]]
 
 

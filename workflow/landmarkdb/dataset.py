@@ -530,17 +530,23 @@ def read_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
     return poses, camera
 
 
-def read_configured_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
-                            images_dir: str | os.PathLike, pose_graph: dict) -> tuple[pa.Table, Camera]:
-    """:func:`read_dataset` with the checks of the ``pose_graph`` config section (connectivity,
-    snap spacing, the position graph of a dataset without a grid, grid offset bound)."""
+def configured_position_graph(poses_path: str | os.PathLike, pose_graph: dict) -> PositionGraph | None:
+    """The position graph the ``pose_graph`` config section gives the dataset of ``poses_path``,
+    or None where its pose graph is the grid (grid indices in poses.csv, or snap_spacing set)."""
     from .pose_graph import position_graph_settings
 
     gridded = ((Path(poses_path).is_file() and has_grid_indices(poses_path))
                or pose_graph["snap_spacing"] is not None)
     position = position_graph_settings(pose_graph, gridded)
+    return PositionGraph(**position) if position else None
+
+
+def read_configured_dataset(poses_path: str | os.PathLike, camera_path: str | os.PathLike,
+                            images_dir: str | os.PathLike, pose_graph: dict) -> tuple[pa.Table, Camera]:
+    """:func:`read_dataset` with the checks of the ``pose_graph`` config section (connectivity,
+    snap spacing, the position graph of a dataset without a grid, grid offset bound)."""
     return read_dataset(poses_path, camera_path, images_dir, int(pose_graph["connectivity"]),
-                        pose_graph["snap_spacing"], PositionGraph(**position) if position else None,
+                        pose_graph["snap_spacing"], configured_position_graph(poses_path, pose_graph),
                         pose_graph.get("max_grid_offset"))
 
 

@@ -59,12 +59,17 @@ def feature_poses(feature_image: np.ndarray, poses: pa.Table, source: str) -> np
     return image_pose_index(poses)[feature_image_rows(feature_image, poses, source)]
 
 
-def class_ids(classes: pa.Table, features: pa.Table, source: str) -> np.ndarray:
-    """The retained class of every row of features.parquet (-1: none) from classes.parquet, whose
-    rows must be the features' rows (as the classes stage writes them)."""
+def check_same_rows(classes: pa.Table, features: pa.Table, source: str) -> None:
+    """classes.parquet (``source``) must have the rows of features.parquet, as the classes stage
+    writes them."""
     if not (classes.column("image").equals(features.column("image"))
             and classes.column("keypoint").equals(features.column("keypoint"))):
         raise InputError(source, "rows do not match features.parquet (rerun the classes stage)")
+
+
+def class_ids(classes: pa.Table, features: pa.Table, source: str) -> np.ndarray:
+    """The retained class of every row of features.parquet (-1: none) from classes.parquet."""
+    check_same_rows(classes, features, source)
     return classes.column("class").fill_null(-1).to_numpy().astype(np.int64)
 
 

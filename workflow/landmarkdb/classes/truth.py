@@ -150,23 +150,28 @@ def _near_pairs(truth: KeypointTruth, tol: Tolerances,
     # a pair's radius exceeds tolerance_m only if its mean size does, so both sizes exceed `floor`
     floor = 2 * tol.tolerance_m / max(tol.tolerance_rel, 1e-12) / (1 + tol.scale_ratio)
     big = ok[size[ok] >= floor] if tol.tolerance_rel > 0 else ok[:0]
-    searches = [(ok, np.full(len(ok), tol.tolerance_m))]
-    if len(big) > 1:
-        searches.append((big, tol.tolerance_rel * size[big]))
     codes = []
-    for members, radius in searches:
-        tree = cKDTree(truth.points[members])
-        for start in range(0, len(members), chunk):
-            rows = np.arange(start, min(start + chunk, len(members)))
-            hits = tree.query_ball_point(truth.points[members[rows]], radius[rows])
+
+    def add(a: np.ndarray, b: np.ndarray) -> None:
+        a, b = np.minimum(a, b), np.maximum(a, b)
+        mask = a != b
+        if keep is not None:
+            mask &= keep(a, b)
+        codes.append(a[mask] * len(size) + b[mask])
+
+    tree = cKDTree(truth.points[ok])
+    for start in range(0, len(ok), chunk):
+        rows = ok[start:start + chunk]
+        near = cKDTree(truth.points[rows]).sparse_distance_matrix(tree, tol.tolerance_m, output_type="ndarray")
+        add(rows[near["i"]], ok[near["j"]])
+    if len(big) > 1:
+        tree, radius = cKDTree(truth.points[big]), tol.tolerance_rel * size[big]
+        for start in range(0, len(big), chunk):
+            rows = np.arange(start, min(start + chunk, len(big)))
+            hits = tree.query_ball_point(truth.points[big[rows]], radius[rows])
             lens = np.fromiter((len(h) for h in hits), dtype=np.int64, count=len(hits))
-            a = members[np.repeat(rows, lens)]
-            b = members[np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(lens.sum()))]
-            a, b = np.minimum(a, b), np.maximum(a, b)
-            mask = a != b
-            if keep is not None:
-                mask &= keep(a, b)
-            codes.append(a[mask] * len(size) + b[mask])
+            add(big[np.repeat(rows, lens)],
+                big[np.fromiter((k for h in hits for k in h), dtype=np.int64, count=int(lens.sum()))])
     code, _ = sorted_unique(np.concatenate(codes) if codes else np.zeros(0, np.int64))
     return code // len(size), code % len(size)
 

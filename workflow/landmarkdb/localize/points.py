@@ -133,12 +133,18 @@ def member_inputs(classes: pa.Table, features: pa.Table, fitted: pa.Table, names
                        "q_cam_from_world": q[img], "centres": centres[img]}
 
 
+def _triangulated(camera: Camera, classes: pa.Table, features: pa.Table, fitted: pa.Table, names: list[str],
+                  params: PointParams, source: str) -> tuple[np.ndarray, np.ndarray, Points]:
+    """(member rows, member classes, points) of :func:`member_inputs` and :func:`triangulate`."""
+    rows, cls, kwargs = member_inputs(classes, features, fitted, names, source)
+    return rows, cls, triangulate(camera, cls, params=params, **kwargs)
+
+
 def triangulate_dataset(camera: Camera, classes: pa.Table, features: pa.Table, fitted: pa.Table,
                         names: list[str], params: PointParams, source: str) -> tuple[Points, dict]:
     """Every retained class of the stage tables (as for :func:`member_inputs`) triangulated, and
     the summary the points metrics fragment reports."""
-    _, cls, kwargs = member_inputs(classes, features, fitted, names, source)
-    points = triangulate(camera, cls, params=params, **kwargs)
+    _, cls, points = _triangulated(camera, classes, features, fitted, names, params, source)
     err = np.asarray(points.table.column("reprojection_error_px"))
     used = np.asarray(points.table.column("members_used"))
     summary = {"classes": int(len(np.unique(cls))), "points": points.table.num_rows,
@@ -153,8 +159,7 @@ def refined_class_ids(camera: Camera, classes: pa.Table, features: pa.Table, fit
                       names: list[str], params: PointParams, source: str) -> tuple[np.ndarray, np.ndarray]:
     """Class id of every row of classes.parquet (-1: none) before and after the triangulation
     (a member its point does not use loses its class): what rule points_truth scores."""
-    rows, cls, kwargs = member_inputs(classes, features, fitted, names, source)
-    points = triangulate(camera, cls, params=params, **kwargs)
+    rows, _, points = _triangulated(camera, classes, features, fitted, names, params, source)
     before = classes.column("class").fill_null(-1).to_numpy().astype(np.int64)
     after = np.full_like(before, -1)
     after[rows[points.used]] = before[rows[points.used]]

@@ -6,6 +6,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 
 from ..artifacts import read_parquet
+from ..classes.tables import check_same_rows
 from ..dataset import read_poses
 from ..errors import InputError
 
@@ -16,9 +17,7 @@ def read_point_inputs(classes_path: str, features_path: str, fitted_path: str, p
     and features must share their rows, as the classes stage writes them."""
     classes = read_parquet(classes_path, columns=["image", "keypoint", "pose", "class"])
     features = read_parquet(features_path, columns=["image", "keypoint", "x", "y", "size", "angle"])
-    if not (classes.column("image").equals(features.column("image"))
-            and classes.column("keypoint").equals(features.column("keypoint"))):
-        raise InputError(classes_path, "rows do not match features.parquet (rerun the classes stage)")
+    check_same_rows(classes, features, classes_path)
     fitted = read_parquet(fitted_path)
     fitted = fitted.filter(pc.equal(fitted.column("method"), "ours"))
     return classes, features, fitted, read_poses(poses_path, snap).column("image").to_pylist()

@@ -405,10 +405,13 @@ localize:
     max_size_ratio: 1.5       # largest ratio of two kept members' metric keypoint sizes
     min_members: 2            # fewest kept members of a triangulated class
     min_triangulation_deg: 1.0  # the kept rays must span at least this angle (deg; else no depth)
-  settings: [B.2_k6_e1, B.2_k10_e1, SC+LS_k6_e1, SC+LS_k10_e1]
+  settings: [B.2_k6_e1, B.2_k10_e1, SC+LS_k6_e1, SC+LS_k10_e1, B.2_k4_e1_views, SC+LS_k4_e1_views]
                               # region settings localized (all, or a list of names <algorithm>_k<k>_e<eps>
-                              # of the regions grid; names not in the grid are skipped): each costs one job
-                              # of 5 x (number of queries) localizations, so the default run takes four
+                              # of the regions grid, <algorithm>_k<k>_e<eps>_views of the view-level grid;
+                              # names not in the grids are skipped): each costs one job of 8 x (number of
+                              # queries) localizations (region localizer kidnapped and on-line, the
+                              # setting's landmarks flat, K-cover, random, ILP, and K-cover and the full
+                              # database on-line), so the default run takes six
   descriptors: representative # descriptors a landmark keeps, in every database: members (one per
                               # retained class member: the point seen from every database viewpoint,
                               # so an off-grid query finds one taken nearby) or representative (one
@@ -419,16 +422,17 @@ localize:
   ilp_node_limit: 10000       # branch-and-bound node limit of the summarization ILP baseline (HiGHS,
                               # solved to relative gap 0; a node limit, not a time limit, so that the
                               # result does not depend on the machine's load; room: optimal at node 1)
-  localizer:                  # matching, voting and acceptance (landmarkdb.localize.LocalizeParams)
+  localizer:                  # matching, voting and acceptance of every database (landmarkdb.localize.LocalizeParams)
     ratio: 0.8                # Lowe's ratio test of a query descriptor's two nearest database descriptors
     solver: pnp               # planar (level camera at known height: x, y, yaw; 2-point minimal sample)
-                              # or pnp (pycolmap 6-DoF, where a candidate has >= pnp_min_matches)
-    max_error_px: 6.0         # RANSAC inlier threshold on the reprojection error (px)
-    min_inliers: 8            # full database and baselines: a pose needs this many inliers
-    region_min_inliers: 4     # region database: a candidate needs this many matched landmarks and inliers
+                              # or pnp (pycolmap 6-DoF, where a hypothesis has >= pnp_min_matches)
+    max_error_px: 6.0         # RANSAC and scoring inlier threshold on the reprojection error (px)
+    min_inliers: 8            # every database: a pose needs this many inliers among all the query's matches
+    min_votes: 2              # region localizer: a region with fewer matched landmarks is no candidate
     pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
     ransac_trials: 50         # planar RANSAC's maximum trials (2-point samples: 99 % at 30 % inliers)
-    max_candidates: 5         # region candidates tried (in vote order) before giving up
+    max_candidates: 5         # region localizer: candidates solved, in order of votes then neighbourhood
+                              # support, plus every region tied with the last
     exact_match_max: 5000     # databases up to this many descriptors: exact 2-NN, else FLANN kd-trees
     flann_checks: 64          # FLANN leaves visited per query descriptor
 

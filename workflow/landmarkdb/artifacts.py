@@ -131,25 +131,26 @@ def seconds_path(table_path: str | os.PathLike) -> str:
     return str(Path(table_path).with_suffix(".seconds.json"))
 
 
-def write_seconds(table_path: str | os.PathLike, seconds, meaning: str) -> None:
-    """Write the timing sidecar of ``table_path``: ``seconds[i]`` belongs to the table's row i."""
-    values = [float(s) for s in seconds]
-    write_text(seconds_path(table_path),
-               json.dumps({"meaning": meaning, "seconds": values}, allow_nan=False) + "\n")
+def write_seconds(table_path: str | os.PathLike, seconds, meaning: str, **more) -> None:
+    """Write the timing sidecar of ``table_path``: ``seconds[i]`` belongs to the table's row i,
+    and so does entry i of every further list in ``more`` (e.g. ``cpu_seconds``)."""
+    record = {"meaning": meaning, "seconds": [float(s) for s in seconds]}
+    record.update({k: [float(s) for s in v] for k, v in more.items()})
+    write_text(seconds_path(table_path), json.dumps(record, allow_nan=False) + "\n")
 
 
-def read_seconds(table_path: str | os.PathLike, rows: int) -> list[float]:
-    """The per-row seconds of ``table_path`` from its sidecar (``rows`` of them)."""
+def read_seconds(table_path: str | os.PathLike, rows: int, key: str = "seconds") -> list[float]:
+    """The per-row list ``key`` of ``table_path``'s timing sidecar (``rows`` numbers)."""
     path = seconds_path(table_path)
     try:
-        values = json.loads(Path(path).read_text())["seconds"]
+        values = json.loads(Path(path).read_text())[key]
     except FileNotFoundError:
         raise InputError(path, "missing (rerun the stage that wrote the table)") from None
     except (ValueError, KeyError, TypeError):
-        raise InputError(path, 'not a timing sidecar (JSON with a "seconds" list)') from None
+        raise InputError(path, f'not a timing sidecar (JSON with a "{key}" list)') from None
     if not isinstance(values, list) or len(values) != rows \
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
-        raise InputError(path, f'"seconds" must be a list of {rows} numbers, one per row of the table')
+        raise InputError(path, f'"{key}" must be a list of {rows} numbers, one per row of the table')
     return [float(v) for v in values]
 
 

@@ -210,6 +210,16 @@ LOC = config["localize"]
 LOCALIZER = {
     k: LOC[k] for k in ("descriptors", "seed", "ilp_node_limit", "localizer")
 }  # what shapes an estimate
+SETTING_METHODS = (  # the per-query tables of one localize_setting job (landmarkdb.localize.runs)
+    "regions", "online", "flat", "kcover", "random", "ilp", "kcover-online", "full-online",
+)
+
+
+def output_key(method):
+    """The rule output name of a method's table (an identifier: kcover-online -> kcover_online)."""
+    return method.replace("-", "_")
+
+
 LOCALIZED_SETTINGS = (
     REGION_SETTINGS if LOC["settings"] == "all" else [s for s in REGION_SETTINGS if s in LOC["settings"]]
 )
@@ -226,7 +236,7 @@ def localization_outputs(dataset):
         return []
     root = f"data/{dataset}/localization"
     methods = ["full", "nearest"] + [
-        f"{m}_{s}" for s in LOCALIZED_SETTINGS for m in ("regions", "online", "kcover", "random", "ilp")
+        f"{m}_{s}" for s in LOCALIZED_SETTINGS for m in SETTING_METHODS
     ]
     return [f"{root}/{m}.parquet" for m in methods]
 

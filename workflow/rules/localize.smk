@@ -124,23 +124,19 @@ rule localize_full:
 
 # A region database is the setting's regions (their k landmarks each) with the landmarks' 3-D
 # points and descriptors; the model views of landmarks/<setting>.parquet are used by no localizer,
-# so the job needs only regions/<setting>.parquet.
+# so the job needs only regions/<setting>.parquet (pose-level or view-level).
 rule localize_setting:
     input:
         unpack(localize_inputs),
         regions="data/{dataset}/regions/{setting}.parquet",
     output:
         **{
-            f"{m}_seconds": f"data/{{dataset}}/localization/{m}_{{setting}}.seconds.json"
-            for m in ("regions", "online", "kcover", "random", "ilp")
+            f"{output_key(m)}_seconds": f"data/{{dataset}}/localization/{m}_{{setting}}.seconds.json"
+            for m in SETTING_METHODS
         },
-        regions="data/{dataset}/localization/regions_{setting}.parquet",
-        online="data/{dataset}/localization/online_{setting}.parquet",
-        kcover="data/{dataset}/localization/kcover_{setting}.parquet",
-        random="data/{dataset}/localization/random_{setting}.parquet",
-        ilp="data/{dataset}/localization/ilp_{setting}.parquet",
+        **{output_key(m): f"data/{{dataset}}/localization/{m}_{{setting}}.parquet" for m in SETTING_METHODS},
     wildcard_constraints:
-        setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+",
+        setting=r"[A-Za-z0-9.+\-]+_k\d+_e\d+(_views)?",
     params:
         localize=LOCALIZER,
         snap=pose_snap,

@@ -355,21 +355,21 @@ properties:
       settings:
         oneOf:
           - {const: all}
-          - {type: array, items: {type: string, pattern: "^[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+$"}}
+          - {type: array, items: {type: string, pattern: "^[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+(_views)?$"}}
       descriptors: {enum: [members, representative]}
       seed: {type: integer, minimum: 0}
       ilp_node_limit: {type: integer, minimum: 1}
       localizer:
         type: object
         additionalProperties: false
-        required: [ratio, solver, max_error_px, min_inliers, region_min_inliers, pnp_min_matches,
+        required: [ratio, solver, max_error_px, min_inliers, min_votes, pnp_min_matches,
                    ransac_trials, max_candidates, exact_match_max, flann_checks]
         properties:
           ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
           solver: {enum: [planar, pnp]}
           max_error_px: {$ref: "#/$defs/positive"}
           min_inliers: {type: integer, minimum: 3}
-          region_min_inliers: {type: integer, minimum: 3}
+          min_votes: {type: integer, minimum: 1}
           pnp_min_matches: {type: integer, minimum: 4}
           ransac_trials: {type: integer, minimum: 1}
           max_candidates: {type: integer, minimum: 1}

@@ -21,6 +21,7 @@ def main(snakemake):
         table = read_parquet(path)
         col = {c: table.column(c).to_numpy(zero_copy_only=False) for c in table.column_names}
         col["seconds"] = np.asarray(read_seconds(path, table.num_rows))
+        col["cpu_seconds"] = np.asarray(read_seconds(path, table.num_rows, "cpu_seconds"))
         tables[name], databases[name] = col, read_provenance(path)["database"]
     fragment = localization_metrics(tables, databases, queries)
     log.info("aim: %s", fragment["aim"])

@@ -4,6 +4,7 @@ The methods of each rule are composed in :mod:`landmarkdb.localize.runs` (``run_
 this script reads the inputs, calls it and writes one table per method.
 """
 
+import cv2
 import numpy as np
 
 from landmarkdb import stage
@@ -17,6 +18,7 @@ from landmarkdb.logs import log
 
 def main(snakemake):
     inp, out, par = snakemake.input, snakemake.output, snakemake.params
+    cv2.setNumThreads(1)  # the CPU seconds per query are one thread's
     cfg = par.localize
     queries = read_queries(par.queries)
     query_list = read_query_features(inp.query_features, queries.images, queries.offset_deg,
@@ -38,8 +40,10 @@ def main(snakemake):
         ok = np.mean([e.success for e in estimates]) if estimates else 0.0
         log.info("%s: %d landmarks, %d descriptors, %d queries, %.1f %% with a pose", run.name,
                  db.n_points, db.n_descriptors, len(estimates), 100 * ok)
-        write_parquet(table, out[key], stage="localize", params={}, record=record)
-        write_seconds(out[key], [e.seconds for e in estimates], SECONDS_MEANING)
+        path = out[key.replace("-", "_")]  # output names are identifiers: kcover-online -> kcover_online
+        write_parquet(table, path, stage="localize", params={}, record=record)
+        write_seconds(path, [e.seconds for e in estimates], SECONDS_MEANING,
+                      cpu_seconds=[e.cpu_seconds for e in estimates])
 
 
 stage.run(snakemake, main)  # noqa: F821 (injected by Snakemake)

@@ -44,14 +44,15 @@ def track(snakemake):
 
     loc = par.localize
     regional = wc.database != "full"
+    db_poses = read_poses(inp.poses, par.snap)
     db = named_database(wc.database, read_parquet(inp.points), read_parquet(inp.members), loc["descriptors"],
-                        read_parquet(inp.landmarks) if regional else None,
+                        db_poses, read_parquet(inp.landmarks) if regional else None,
                         read_parquet(inp.regions) if regional else None)
     images = rec.images.column("image").to_pylist()
     cams = np.asarray(rec.images.column("camera"))
     frames = read_query_features(inp.features, images, np.asarray(rec.offsets_deg)[cams],
                                  np.asarray(rec.images.column("frame")), len(rec.truth))
-    floor = trajectory_floor(par.floor_preset, par.tracking, wc.dataset, read_poses(inp.poses, par.snap))
+    floor = trajectory_floor(par.floor_preset, par.tracking, wc.dataset, db_poses)
     seq, tracks = track_recording(rec, frames, db, read_camera(inp.camera), camera_height(read_parquet(inp.fitted)),
                                   floor,
                                   settings, LocalizeParams(**loc["localizer"]), int(loc["seed"]), wc.trajectory)

@@ -1,4 +1,4 @@
-"""Localization in landmark databases (issue 13, SPEC §4): pure functions, no I/O.
+"""Localization in landmark databases (SPEC §4): pure functions, no I/O.
 
 * ``database``: :class:`LandmarkDatabase` (3-D points, descriptors, optional :class:`Regions`
   with model views and the overlap graph); builders :func:`region_database` (ours, from a
@@ -10,17 +10,18 @@
 * ``planar``: level camera (or rig) at known height, 2-point minimal solver in skimage RANSAC,
   reprojection refinement: :func:`planar_pose`.
 * ``pnp``: 6-DoF pose with pycolmap, generalized over a query's rig: :func:`absolute_pose`.
-* ``localizer``: :class:`LocalizeParams`, :class:`Query`, :class:`Estimate`;
-  :func:`localize_regions` (region voting, on-line mode with a prior region),
-  :func:`localize_full`, :func:`nearest_pose`.
+* ``localizer``: :class:`LocalizeParams`, :class:`Query`, :class:`Prior`, :class:`Estimate`;
+  :func:`localize_regions` (the thesis's region localizer: voting, neighbourhood hypotheses
+  scored on every match, on-line mode from a prior), :func:`localize_full` (flat, optionally
+  with a prior radius), :func:`nearest_pose`.
 * ``runs``: the methods of one localize job composed (:func:`~.runs.run_full`,
   :func:`~.runs.run_setting` with typed :class:`~.runs.RunParams`); ``metrics``: the stage's
   metrics fragment (:func:`~.metrics.localization_metrics`).
 """
 
-from .database import (ImagePoses, LandmarkDatabase, ModelView, Regions, full_database, image_poses,
-                       region_database, subset, visibility_rows)
-from .localizer import (Estimate, LocalizeParams, Query, localize_full, localize_regions,
+from .database import (ImagePoses, LandmarkDatabase, ModelView, Regions, Seen, full_database, image_poses,
+                       make_regions, region_database, subset, visibility_rows, with_seen)
+from .localizer import (Estimate, LocalizeParams, Prior, Query, localize_full, localize_regions,
                         nearest_pose)
 from .matching import Matches, match
 from .planar import planar_pose
@@ -29,7 +30,7 @@ from .selection import k_cover, random_subset, summarization_ilp
 
 __all__ = [
     "Estimate", "ImagePoses", "LandmarkDatabase", "LocalizeParams", "Matches", "ModelView", "PoseResult",
-    "Query", "Regions", "absolute_pose", "full_database", "image_poses", "k_cover", "localize_full",
-    "localize_regions", "match", "nearest_pose", "planar_pose", "random_subset", "region_database",
-    "subset", "summarization_ilp", "visibility_rows",
+    "Prior", "Query", "Regions", "Seen", "absolute_pose", "full_database", "image_poses", "k_cover",
+    "localize_full", "localize_regions", "make_regions", "match", "nearest_pose", "planar_pose",
+    "random_subset", "region_database", "subset", "summarization_ilp", "visibility_rows", "with_seen",
 ]

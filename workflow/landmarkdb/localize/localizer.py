@@ -1,29 +1,37 @@
 """Localize a query (one image, or a rig of images at known yaw offsets) in a landmark database.
 
-* :func:`localize_full`: 2D-3D matching against every descriptor of the database, then one pose
-  from all matches (what a COLMAP/hloc user does); also used for the same-budget baselines.
-* :func:`localize_regions` (ours, thesis §7.1): match against the region landmarks, let regions
-  vote, try candidates in vote order, pose from the candidate's matched landmarks only. A region
-  whose every landmark (with a 3-D point) is matched is a full candidate (the thesis's rule);
-  regions short of that follow, ranked by the share of their landmarks matched, then by count
-  (partial visibility is the normal case for a single image, which sees about a quarter of a
-  pose's panorama). Candidates need ``region_min_inliers`` matched landmarks; the first whose
-  pose has that many inliers wins (two matches always fit the planar pose, so at least three).
-  With ``prior_region`` (the on-line mode, thesis §7.1–7.2) the query is matched only against
-  the prior region and its overlapping neighbours first; global voting follows only when none of
-  them yields a pose. ``Estimate.descriptors_searched`` and ``seconds`` measure what that saves.
+Every localizer shares one matcher (2-NN ratio test, ``matching``), one solver rule (6-DoF PnP
+with ``solver: pnp`` where a hypothesis has at least ``pnp_min_matches`` matches, else the planar
+solver) and one acceptance rule: a pose needs ``min_inliers`` inliers **among all of the query's
+matches**. A query without a pose is a failure (``success`` False, NaN pose), never a fallback.
+
+* :func:`localize_full` (flat): match against every descriptor of the database, one pose from
+  all matches — what a COLMAP/hloc user does; also the same-budget baselines and a region
+  setting's landmark set localized without its regions.
+* :func:`localize_regions` (the thesis's region localizer, SPEC §4.1): every matched landmark
+  votes for the regions holding it. Candidates are the regions with at least ``min_votes``
+  votes, ordered by votes, then by support (matched landmarks of the region's neighbourhood: it
+  and its overlapping regions); the first ``max_candidates`` and every region tied with the last
+  of them are tried — geometry, not region ids, decides between tied regions. Each candidate is
+  solved from the matches of its neighbourhood (``k (1 + |N|)`` landmarks: enough for 6-DoF PnP
+  on a rig, where a region's own k are not); a neighbourhood whose matches equal one already
+  solved is skipped. Last comes one fit on all matches (a single image's few matches are spread
+  over several regions, and together they can use 6-DoF PnP where each neighbourhood alone has
+  too few), so a region database never localizes worse than its landmarks do flat. Every candidate pose is scored by its inliers
+  among all matches (ties: smaller summed reprojection error); the best is re-fitted on those
+  inliers and accepted by the common rule; the region reported is the one holding the estimate
+  (:meth:`Regions.holding`), not the candidate that produced it.
+* A :class:`Prior` (the on-line mode: the previous estimate) narrows the search. A region
+  database searches only the neighbourhood of the region holding the prior position; a flat one
+  the points seen from database poses within ``Prior.radius_m`` of it (the same radius for
+  every database: the runs give the region neighbourhood's). When that yields no accepted pose,
+  the query is localized again without prior (the kidnapped mode), and both searches count.
 * :func:`nearest_pose`: the database image with most ratio-test matches, its pose returned — the
-  floor every method must beat (needs a ``descriptors="members"`` database, which knows each
-  descriptor's image).
+  floor every method must beat (needs a ``descriptors="members"`` database).
 
-``refine_with_all_matches`` (our addition; off: the thesis's pose from one region's k landmarks)
-re-fits the accepted region pose on every match of the query it explains (other regions'
-landmarks too), with the planar refinement.
-
-Solvers (``LocalizeParams.solver``): ``"planar"`` (``planar``: level camera at known height,
-2-point minimal sample) or ``"pnp"`` (``pnp``: pycolmap 6-DoF, generalized over the rig) where a
-candidate has at least ``pnp_min_matches`` matches, planar below that. A query without a pose is
-a failure (``success`` False, NaN pose), never a fallback pose.
+``Estimate`` reports what a search costs: descriptors searched, the bytes of the points and
+descriptors it touched (``database.payload_bytes``) and the wall and one-process CPU seconds of
+matching and pose (``time.process_time``; the localize job runs OpenCV on one thread).
 """
 
 from __future__ import annotations
@@ -34,36 +42,35 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..camera import Camera
-from .database import ImagePoses, LandmarkDatabase
+from .database import ImagePoses, LandmarkDatabase, payload_bytes
 from .matching import DescriptorIndex, Matches
-from .planar import planar_pose, reprojection
-from .planar import refine as refine_planar
-from .pnp import PoseResult, absolute_pose
+from .planar import planar_pose
+from .pnp import PoseResult, absolute_pose, reprojection_errors
 
 SOLVERS = ("planar", "pnp")
 
 
 @dataclass(frozen=True)
 class LocalizeParams:
-    """Matching, voting and acceptance parameters of every localizer."""
+    """Matching, voting and acceptance parameters of every localizer (config.yaml
+    ``localize.localizer``: the one source of their values)."""
 
-    ratio: float = 0.8  # Lowe's ratio test
-    solver: str = "planar"  # "planar" | "pnp" (pnp where >= pnp_min_matches, else planar)
-    max_error_px: float = 6.0  # RANSAC inlier threshold, reprojection error (px)
-    min_inliers: int = 8  # pose accepted with at least this many inliers (full database)
-    region_min_inliers: int = 4  # a region candidate needs this many matched landmarks and inliers
-    pnp_min_matches: int = 12  # fewer matches: the planar solver
-    ransac_trials: int = 1000  # planar RANSAC's maximum trials
-    max_candidates: int = 10  # region candidates tried before giving up
-    exact_match_max: int = 5000  # databases up to this many descriptors: exact 2-NN, else FLANN
-    flann_checks: int = 64  # FLANN leaves visited per query descriptor
-    refine_with_all_matches: bool = False  # region pose re-fitted on every match it explains
+    ratio: float  # Lowe's ratio test
+    solver: str  # "planar" | "pnp" (pnp where >= pnp_min_matches, else planar)
+    max_error_px: float  # RANSAC and scoring inlier threshold, reprojection error (px)
+    min_inliers: int  # a pose is accepted with at least this many inliers among all matches
+    min_votes: int  # a region is a candidate with at least this many matched landmarks
+    pnp_min_matches: int  # fewer matches: the planar solver
+    ransac_trials: int  # planar RANSAC's maximum trials
+    max_candidates: int  # region candidates solved (plus those tied with the last)
+    exact_match_max: int  # databases up to this many descriptors: exact 2-NN, else FLANN
+    flann_checks: int  # FLANN leaves visited per query descriptor
 
     def __post_init__(self):
         if self.solver not in SOLVERS:
             raise ValueError(f"solver must be one of {SOLVERS}, not {self.solver!r}")
-        if self.region_min_inliers < 3:
-            raise ValueError("region_min_inliers must be at least 3 (two matches always fit a pose)")
+        if self.min_inliers < 3:
+            raise ValueError("min_inliers must be at least 3 (two matches always fit a level pose)")
 
 
 @dataclass(frozen=True)
@@ -77,6 +84,17 @@ class Query:
 
 
 @dataclass(frozen=True)
+class Prior:
+    """What the robot believes before a query: its previous estimate, and for a flat database
+    the search radius (m) around it."""
+
+    x: float
+    y: float
+    yaw_deg: float
+    radius_m: float = np.nan
+
+
+@dataclass(frozen=True)
 class Estimate:
     """Result of one query; x, y, yaw_deg are NaN when ``success`` is False."""
 
@@ -84,12 +102,15 @@ class Estimate:
     y: float
     yaw_deg: float  # base heading (offset 0), [0, 360)
     success: bool
-    region: int  # region chosen (-1: none, or not a region database)
+    region: int  # region holding the estimate (-1: none, or not a region database)
     n_matches: int  # ratio-test matches of the query (whole search, all images)
     n_inliers: int
-    seconds: float
-    candidates: int  # region candidates tried (full database: 1 when a pose was attempted)
+    seconds: float  # wall time of matching and pose
+    cpu_seconds: float  # process CPU time of the same
+    candidates: int  # pose hypotheses solved
     descriptors_searched: int  # database descriptors the query was matched against
+    bytes_touched: int  # payload bytes of the points and descriptors searched
+    prior_used: bool = False  # the prior search gave the pose (no kidnapped fallback)
 
 
 @dataclass(frozen=True)
@@ -105,13 +126,29 @@ class _Correspondences:
         return _Correspondences(self.uv[keep], self.point[keep], self.image[keep])
 
 
-def _match_query(db: LandmarkDatabase, query: Query, params: LocalizeParams,
-                 rows: np.ndarray | None = None) -> tuple[_Correspondences, list[Matches]]:
-    """2D-3D correspondences of all query images against db descriptors ``rows`` (None: all)."""
-    if rows is None:
-        index = db.index
+@dataclass
+class _Search:
+    """Running cost of one query's searches."""
+
+    searched: int = 0
+    nbytes: int = 0
+    matches: int = 0
+    tried: int = 0
+
+
+def _match_query(db: LandmarkDatabase, query: Query, params: LocalizeParams, cost: _Search,
+                 points: np.ndarray | None = None) -> tuple[_Correspondences, list[Matches]]:
+    """2D-3D correspondences of all query images against the descriptors of ``points`` (point
+    rows; None: all), counted into ``cost``."""
+    if points is None:
+        index, rows = db.index, None
+        cost.searched += db.n_descriptors
+        cost.nbytes += db.nbytes
     else:
+        rows = np.flatnonzero(np.isin(db.descriptor_point, points))
         index = DescriptorIndex(db.descriptors[rows], db.descriptor_point[rows])
+        cost.searched += len(rows)
+        cost.nbytes += payload_bytes(len(points), len(rows))
     uv, point, image, per_image = [], [], [], []
     for i, (kp, qd) in enumerate(zip(query.keypoints, query.descriptors)):
         m = index.match(qd, params.ratio, params.exact_match_max, params.flann_checks)
@@ -121,8 +158,9 @@ def _match_query(db: LandmarkDatabase, query: Query, params: LocalizeParams,
         uv.append(np.asarray(kp, np.float64)[m.keypoint].reshape(-1, 2))
         point.append(db.descriptor_point[m.descriptor])
         image.append(np.full(len(m), i, np.int64))
-    return _Correspondences(np.concatenate(uv), np.concatenate(point).astype(np.int64),
-                            np.concatenate(image)), per_image
+    corr = _Correspondences(np.concatenate(uv), np.concatenate(point).astype(np.int64), np.concatenate(image))
+    cost.matches += len(corr)
+    return corr, per_image
 
 
 def _solve(db: LandmarkDatabase, corr: _Correspondences, query: Query, camera: Camera,
@@ -138,105 +176,128 @@ def _solve(db: LandmarkDatabase, corr: _Correspondences, query: Query, camera: C
                        params.ransac_trials, rng)
 
 
-def _estimate(pose: PoseResult | None, ok: bool, region: int, n_matches: int, start: float,
-              candidates: int, searched: int) -> Estimate:
-    n_in = int(pose.inliers.sum()) if pose is not None else 0
-    if ok and pose is not None:
-        return Estimate(float(pose.centre[0]), float(pose.centre[1]), float(pose.yaw_deg), True, region,
-                        n_matches, n_in, time.perf_counter() - start, candidates, searched)
-    return Estimate(np.nan, np.nan, np.nan, False, -1, n_matches, n_in, time.perf_counter() - start,
-                    candidates, searched)
+def _score(db: LandmarkDatabase, corr: _Correspondences, pose: PoseResult, query: Query, camera: Camera,
+           params: LocalizeParams) -> tuple[np.ndarray, tuple[int, float]]:
+    """(inliers among ``corr``, score: inlier count, then minus their summed error)."""
+    err = reprojection_errors(pose, corr.uv, db.xyz[corr.point], corr.image, query.yaw_offsets_deg, camera)
+    inl = err < params.max_error_px
+    return inl, (int(inl.sum()), -float(err[inl].sum()))
+
+
+def _best_pose(db: LandmarkDatabase, corr: _Correspondences, hypotheses: list[np.ndarray], query: Query,
+               camera: Camera, height: float, params: LocalizeParams, rng: np.random.Generator,
+               cost: _Search) -> tuple[PoseResult, np.ndarray] | None:
+    """The best-scoring pose of the hypotheses (masks into ``corr``: the matches each is solved
+    from) re-fitted on its inliers among all of ``corr``, with those inliers; None if no pose."""
+    best = None
+    for keep in hypotheses:
+        pose = _solve(db, corr.take(keep), query, camera, height, params, rng)
+        cost.tried += 1
+        if pose is None:
+            continue
+        inl, score = _score(db, corr, pose, query, camera, params)
+        if best is None or score > best[2]:
+            best = (pose, inl, score)
+    if best is None:
+        return None
+    pose, inl, score = best
+    if np.count_nonzero(inl) > np.count_nonzero(pose.inliers):  # more inliers than it was solved on
+        refit = _solve(db, corr.take(inl), query, camera, height, params, rng)
+        if refit is not None:
+            r_inl, r_score = _score(db, corr, refit, query, camera, params)
+            if r_score >= score:
+                pose, inl = refit, r_inl
+    return pose, inl
+
+
+def _estimate(found: tuple[PoseResult, np.ndarray] | None, params: LocalizeParams, cost: _Search,
+              clock: tuple[float, float], db: LandmarkDatabase, prior_used: bool = False) -> Estimate:
+    wall, cpu = time.perf_counter() - clock[0], time.process_time() - clock[1]
+    n_in = int(found[1].sum()) if found is not None else 0
+    if found is None or n_in < params.min_inliers:
+        return Estimate(np.nan, np.nan, np.nan, False, -1, cost.matches, n_in, wall, cpu, cost.tried,
+                        cost.searched, cost.nbytes)
+    pose = found[0]
+    x, y, yaw = float(pose.centre[0]), float(pose.centre[1]), float(pose.yaw_deg)
+    region = db.regions.holding(x, y, yaw) if db.regions is not None else -1
+    return Estimate(x, y, yaw, True, region, cost.matches, n_in, wall, cpu, cost.tried, cost.searched,
+                    cost.nbytes, prior_used)
+
+
+def _accepted(found: tuple[PoseResult, np.ndarray] | None, params: LocalizeParams) -> bool:
+    return found is not None and int(found[1].sum()) >= params.min_inliers
+
+
+def _flat(db, query, camera, height, params, rng, cost, points=None):
+    corr, _ = _match_query(db, query, params, cost, points)
+    return _best_pose(db, corr, [np.ones(len(corr), bool)], query, camera, height, params, rng, cost)
 
 
 def localize_full(db: LandmarkDatabase, query: Query, camera: Camera, height: float,
-                  params: LocalizeParams, rng: np.random.Generator) -> Estimate:
-    """One pose from the query's matches to every descriptor of ``db``."""
-    start = time.perf_counter()
-    corr, _ = _match_query(db, query, params)
-    pose = _solve(db, corr, query, camera, height, params, rng)
-    ok = pose is not None and int(pose.inliers.sum()) >= params.min_inliers
-    return _estimate(pose, ok, -1, len(corr), start, int(len(corr) >= 2), db.n_descriptors)
+                  params: LocalizeParams, rng: np.random.Generator, prior: Prior | None = None) -> Estimate:
+    """One pose from the query's matches to every descriptor of ``db`` (module doc); with a
+    ``prior``, first to those of the points seen within its radius (``db.seen``)."""
+    clock, cost = (time.perf_counter(), time.process_time()), _Search()
+    if prior is not None:
+        if db.seen is None or not np.isfinite(prior.radius_m):
+            raise ValueError(f"database {db.name!r}: a prior search needs db.seen and a finite radius")
+        found = _flat(db, query, camera, height, params, rng, cost,
+                      db.seen.points_near(prior.x, prior.y, prior.radius_m))
+        if _accepted(found, params):
+            return _estimate(found, params, cost, clock, db, prior_used=True)
+    return _estimate(_flat(db, query, camera, height, params, rng, cost), params, cost, clock, db)
 
 
-def _candidates(db: LandmarkDatabase, matched: np.ndarray, min_votes: int,
-                region_ids: np.ndarray) -> np.ndarray:
-    """Regions of ``region_ids`` in vote order (module doc), at least ``min_votes`` landmarks matched."""
+def candidate_regions(db: LandmarkDatabase, matched: np.ndarray, params: LocalizeParams) -> np.ndarray:
+    """Regions to solve, in order (module doc): ``matched`` marks the matched point rows."""
     reg = db.regions
-    votes = np.array([np.count_nonzero(matched[reg.points[r]]) for r in region_ids], np.int64)
-    size = np.array([len(reg.points[r]) for r in region_ids], np.int64)
-    share = np.divide(votes, size, out=np.zeros(len(votes)), where=size > 0)
-    keep = votes >= min_votes
-    order = np.lexsort((region_ids[keep], -votes[keep], -share[keep]))
-    return region_ids[keep][order]
+    votes = np.array([np.count_nonzero(matched[p]) for p in reg.points], np.int64)
+    support = np.array([np.count_nonzero(matched[p]) for p in reg.local], np.int64)
+    ids = np.flatnonzero(votes >= params.min_votes)
+    ids = ids[np.lexsort((ids, -support[ids], -votes[ids]))]
+    if len(ids) <= params.max_candidates:
+        return ids
+    last = ids[params.max_candidates - 1]
+    tied = (votes[ids] == votes[last]) & (support[ids] == support[last])
+    return ids[(np.arange(len(ids)) < params.max_candidates) | tied]
 
 
-def _try_regions(db: LandmarkDatabase, corr: _Correspondences, regions: np.ndarray, query: Query,
-                 camera: Camera, height: float, params: LocalizeParams, rng: np.random.Generator
-                 ) -> tuple[PoseResult | None, int, int]:
-    """(pose, region, candidates tried) of the first accepted candidate, else (None, -1, tried)."""
+def _regions_search(db, query, camera, height, params, rng, cost, regions_to_try=None):
+    """Match against all region landmarks (or those of ``regions_to_try``' neighbourhoods), then
+    solve the candidates' neighbourhoods and keep the best pose over all matches."""
+    reg = db.regions
+    points = None if regions_to_try is None else np.unique(np.concatenate([reg.local[r] for r in regions_to_try]))
+    corr, _ = _match_query(db, query, params, cost, points)
     matched = np.zeros(db.n_points, bool)
     matched[corr.point] = True
-    tried = 0
-    for r in _candidates(db, matched, params.region_min_inliers, regions)[: params.max_candidates]:
-        tried += 1
-        sub = corr.take(np.isin(corr.point, db.regions.points[r]))
-        pose = _solve(db, sub, query, camera, height, params, rng)
-        if pose is None:
-            continue
-        if int(pose.inliers.sum()) >= params.region_min_inliers:
-            return pose, int(r), tried
-    return None, -1, tried
-
-
-def _refine_all(db: LandmarkDatabase, corr: _Correspondences, pose: PoseResult, query: Query,
-                camera: Camera, height: float, params: LocalizeParams) -> PoseResult:
-    """The region's pose re-fitted (level camera at ``height``) on every match within the inlier
-    threshold of it, when that is more than the region's own inliers."""
-    offsets = np.radians(np.asarray(query.yaw_offsets_deg, np.float64))[corr.image]
-    xyz = db.xyz[corr.point]
-    start = np.array([pose.centre[0], pose.centre[1], np.radians(pose.yaw_deg)])
-    inl = np.hypot(*reprojection(start, corr.uv, xyz, offsets, camera, height).T) < params.max_error_px
-    if np.count_nonzero(inl) <= np.count_nonzero(pose.inliers):
-        return pose
-    p = refine_planar(start, corr.uv[inl], xyz[inl], offsets[inl], camera, height, params.max_error_px)
-    err = np.hypot(*reprojection(p, corr.uv, xyz, offsets, camera, height).T)
-    return PoseResult(np.array([p[0], p[1], height]), float(np.degrees(p[2]) % 360.0),
-                      err < params.max_error_px)
+    order = candidate_regions(db, matched, params) if regions_to_try is None else np.asarray(regions_to_try)
+    hypotheses, seen = [], set()
+    for r in order:
+        keep = np.isin(corr.point, reg.local[r])
+        key = np.flatnonzero(keep).tobytes()
+        if np.count_nonzero(keep) >= 2 and key not in seen:
+            seen.add(key)
+            hypotheses.append(keep)
+    every = np.ones(len(corr), bool)
+    if hypotheses and np.flatnonzero(every).tobytes() not in seen:
+        hypotheses.append(every)  # all matches jointly: a single image's few, spread over regions
+    return _best_pose(db, corr, hypotheses, query, camera, height, params, rng, cost)
 
 
 def localize_regions(db: LandmarkDatabase, query: Query, camera: Camera, height: float,
-                     params: LocalizeParams, rng: np.random.Generator,
-                     prior_region: int | None = None) -> Estimate:
-    """Region voting and a pose from one region's landmarks (module doc)."""
+                     params: LocalizeParams, rng: np.random.Generator, prior: Prior | None = None) -> Estimate:
+    """The thesis's region localizer (module doc); with a ``prior``, first only the neighbourhood
+    of the region holding the prior position."""
     if db.regions is None:
         raise ValueError(f"database {db.name!r} has no region structure")
-    start = time.perf_counter()
-    searched = tried = 0
-    n_matches = 0
-    if prior_region is not None and prior_region >= 0:
-        local = np.r_[prior_region, db.regions.neighbours[prior_region]].astype(np.int64)
-        points = np.unique(np.concatenate([db.regions.points[r] for r in local]))
-        rows = np.flatnonzero(np.isin(db.descriptor_point, points))
-        corr, _ = _match_query(db, query, params, rows)
-        searched, n_matches = len(rows), len(corr)
-        # the prior region first, then its neighbours in vote order
-        pose, region, tried = _try_regions(db, corr, np.array([prior_region]), query, camera, height,
-                                           params, rng)
-        if pose is None:
-            pose, region, more = _try_regions(db, corr, local[1:], query, camera, height, params, rng)
-            tried += more
-        if pose is not None:
-            if params.refine_with_all_matches:
-                pose = _refine_all(db, corr, pose, query, camera, height, params)
-            return _estimate(pose, True, region, n_matches, start, tried, searched)
-    corr, _ = _match_query(db, query, params)
-    searched += db.n_descriptors
-    n_matches += len(corr)
-    pose, region, more = _try_regions(db, corr, np.arange(len(db.regions), dtype=np.int64), query,
-                                      camera, height, params, rng)
-    if pose is not None and params.refine_with_all_matches:
-        pose = _refine_all(db, corr, pose, query, camera, height, params)
-    return _estimate(pose, pose is not None, region, n_matches, start, tried + more, searched)
+    clock, cost = (time.perf_counter(), time.process_time()), _Search()
+    if prior is not None:
+        r = db.regions.holding(prior.x, prior.y, prior.yaw_deg)
+        if r >= 0:
+            found = _regions_search(db, query, camera, height, params, rng, cost, [r])
+            if _accepted(found, params):
+                return _estimate(found, params, cost, clock, db, prior_used=True)
+    return _estimate(_regions_search(db, query, camera, height, params, rng, cost), params, cost, clock, db)
 
 
 def nearest_pose(db: LandmarkDatabase, images: ImagePoses, query: Query,
@@ -244,14 +305,13 @@ def nearest_pose(db: LandmarkDatabase, images: ImagePoses, query: Query,
     """The pose of the database image with most ratio-test matches to one query image.
 
     Each match votes for the image of the database descriptor it matched (the nearest member of
-    its point).
-    The base yaw is that image's heading minus the query image's offset. A database without
-    per-descriptor images (``descriptors="representative"``) is a ValueError.
+    its point). The base yaw is that image's heading minus the query image's offset. A database
+    without per-descriptor images (``descriptors="representative"``) is a ValueError.
     """
     if db.descriptor_image is None:
         raise ValueError(f"database {db.name!r} does not know its descriptors' images")
-    start = time.perf_counter()
-    _, per_image = _match_query(db, query, params)
+    clock, cost = (time.perf_counter(), time.process_time()), _Search()
+    _, per_image = _match_query(db, query, params, cost)
     best = (0, -1, -1)  # (matches, database image, query image)
     for i, m in enumerate(per_image):
         if len(m) == 0:
@@ -260,10 +320,11 @@ def nearest_pose(db: LandmarkDatabase, images: ImagePoses, query: Query,
         j = int(np.argmax(counts))  # first maximum: deterministic
         if counts[j] > best[0]:
             best = (int(counts[j]), j, i)
-    n_matches = sum(len(m) for m in per_image)
+    wall, cpu = time.perf_counter() - clock[0], time.process_time() - clock[1]
     if best[1] < 0:
-        return _estimate(None, False, -1, n_matches, start, 0, db.n_descriptors)
+        return Estimate(np.nan, np.nan, np.nan, False, -1, cost.matches, 0, wall, cpu, 0, cost.searched,
+                        cost.nbytes)
     n, j, i = best
     yaw = (float(images.yaw_deg[j]) - float(query.yaw_offsets_deg[i])) % 360.0
-    return Estimate(float(images.x[j]), float(images.y[j]), yaw, True, -1, n_matches, n,
-                    time.perf_counter() - start, 1, db.n_descriptors)
+    return Estimate(float(images.x[j]), float(images.y[j]), yaw, True, -1, cost.matches, n, wall, cpu, 1,
+                    cost.searched, cost.nbytes)

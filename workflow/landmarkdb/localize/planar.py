@@ -226,5 +226,10 @@ def planar_pose(uv: np.ndarray, xyz: np.ndarray, image: np.ndarray, offsets_deg:
         return None
     pose = refine(best.pose, uv[inliers], xyz[inliers], offset[inliers], camera, height, max_error_px)
     err = np.hypot(*reprojection(pose, uv, xyz, offset, camera, height).T)
-    return PoseResult(np.array([pose[0], pose[1], height]), float(np.degrees(pose[2]) % 360.0),
-                      err < max_error_px)
+    return level_pose(pose, height, err < max_error_px)
+
+
+def level_pose(pose: np.ndarray, height: float, inliers: np.ndarray) -> PoseResult:
+    """The :class:`PoseResult` of a level camera at (x, y, θ rad) and ``height``."""
+    yaw = float(np.degrees(pose[2]) % 360.0)
+    return PoseResult(np.array([pose[0], pose[1], height]), yaw, inliers, world_from_cam(yaw).T)

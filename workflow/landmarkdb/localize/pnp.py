@@ -23,11 +23,30 @@ _PIXEL_SHIFT = 0.5
 
 @dataclass(frozen=True)
 class PoseResult:
-    """Base pose (centre, yaw of the offset-0 heading) and the RANSAC inliers."""
+    """Base pose (centre, yaw of the offset-0 heading, rotation) and the RANSAC inliers."""
 
     centre: np.ndarray  # (3,)
     yaw_deg: float
     inliers: np.ndarray  # (n,) bool
+    rotation: np.ndarray  # (3, 3) R_cam_from_world of the offset-0 camera
+
+
+def cams_from_rig(offsets_deg) -> np.ndarray:
+    """(n, 3, 3) rotation of each rig camera (yaw offset from the base camera) from the base camera."""
+    base = world_from_cam(0.0)
+    return np.stack([world_from_cam(float(o)).T @ base for o in np.atleast_1d(offsets_deg)])
+
+
+def reprojection_errors(pose: PoseResult, uv: np.ndarray, xyz: np.ndarray, image: np.ndarray,
+                        offsets_deg, camera: Camera) -> np.ndarray:
+    """(n,) pixel distance between each match's keypoint and its point projected at ``pose``
+    (image i at yaw offset ``offsets_deg[i]``); infinite behind the camera."""
+    R = cams_from_rig(offsets_deg)[np.asarray(image, np.int64)] @ pose.rotation
+    p = np.einsum("nij,nj->ni", R, np.asarray(xyz, np.float64) - pose.centre)
+    err = np.full(len(p), np.inf)
+    ahead = p[:, 2] > 1e-6
+    err[ahead] = np.hypot(*(camera.project(p[ahead]) - np.asarray(uv, np.float64)[ahead]).T)
+    return err
 
 
 def heading_deg(R_cam_from_world: np.ndarray) -> float:
@@ -61,14 +80,14 @@ def absolute_pose(uv: np.ndarray, xyz: np.ndarray, image: np.ndarray, offsets_de
         T = out["cam_from_world"]
         offset = float(offsets_deg[int(used[0])])
     else:
-        cams_from_rig = [pycolmap.Rigid3d(pycolmap.Rotation3d(world_from_cam(o).T @ world_from_cam(0.0)),
-                                          np.zeros(3)) for o in offsets_deg]
+        rig = [pycolmap.Rigid3d(pycolmap.Rotation3d(C), np.zeros(3)) for C in cams_from_rig(offsets_deg)]
         out = pycolmap.estimate_and_refine_generalized_absolute_pose(
-            points2D, points3D, [int(i) for i in image], cams_from_rig, [cam] * len(offsets_deg), ransac)
+            points2D, points3D, [int(i) for i in image], rig, [cam] * len(offsets_deg), ransac)
         if out is None:
             return None
         T = out["rig_from_world"]
         offset = 0.0
     R = T.rotation.matrix()
     centre = -R.T @ np.asarray(T.translation)
-    return PoseResult(centre, (heading_deg(R) - offset) % 360.0, np.asarray(out["inlier_mask"], bool))
+    base = cams_from_rig(offset)[0].T @ R  # the offset-0 camera's rotation
+    return PoseResult(centre, (heading_deg(R) - offset) % 360.0, np.asarray(out["inlier_mask"], bool), base)

@@ -1,12 +1,23 @@
 """The localize stage composed: every method of one job, from its databases to its estimates.
 
 ``localize_full`` job: the full database and the nearest database pose (:func:`run_full`).
-``localize_setting`` job (one region setting, :func:`run_setting`): the region database, kidnapped
-(no prior) and on-line (previous query's region first, queries along a nearest-neighbour path),
-and the same-budget baselines K-cover, random and summarization ILP with as many points as the
-region database, localized like the full database. Every database is built once per job from the
-shared inputs (members.parquet, points.parquet); each query's RANSAC draws from its own generator
-``[seed, salt, query]``, so a method's estimates do not depend on the order methods run in.
+``localize_setting`` job (one region setting, :func:`run_setting`), by output name:
+
+* ``regions``: the region database with the thesis's region localizer, kidnapped (no prior);
+* ``online``: the same on-line: each protocol's queries along a nearest-neighbour path, the
+  previous estimate as prior (only the neighbourhood of the region holding it searched first);
+* ``flat``: the setting's landmark set localized like the full database (the selection measured
+  apart from the localizer);
+* ``kcover``, ``random``, ``ilp``: the same-budget baselines, as many points as the region
+  database, localized like the full database (K-cover and the ILP cover the setting's nodes:
+  poses, or database images for a view-level setting);
+* ``kcover-online``, ``full-online``: K-cover and the full database on the same path with an
+  equally informed prior: the points seen from database poses within the radius of the region
+  neighbourhood the region database would search around the same previous position.
+
+Every database is built once per job from the shared inputs (members.parquet, points.parquet);
+each query's RANSAC draws from its own generator ``[seed, salt, query]``, so a method's estimates
+do not depend on the order methods run in.
 """
 
 from __future__ import annotations
@@ -21,9 +32,10 @@ import pyarrow as pa
 from ..camera import Camera
 from ..dataset import unique_poses
 from ..landmarks import LANDMARKS_SCHEMA
-from ..logs import progress
-from .database import LandmarkDatabase, full_database, image_poses, region_database, subset, visibility_rows
-from .localizer import Estimate, LocalizeParams, Query, localize_full, localize_regions, nearest_pose
+from ..logs import log, progress
+from .database import (LandmarkDatabase, full_database, image_poses, region_database, subset, visibility_rows,
+                       with_seen)
+from .localizer import Estimate, LocalizeParams, Prior, Query, localize_full, localize_regions, nearest_pose
 from .queries import QuerySet, path_order
 from .selection import k_cover, random_subset, summarization_ilp
 from .tables import camera_height, nearest_grid_pose
@@ -43,6 +55,9 @@ class RunParams:
     def from_config(cls, cfg: dict) -> RunParams:
         return cls(cfg["descriptors"], int(cfg["seed"]), int(cfg["ilp_node_limit"]),
                    LocalizeParams(**cfg["localizer"]))
+
+
+SETTING = re.compile(r"_k(\d+)_e\d+(_views)?$")  # <algorithm>_k<k>_e<eps>, view-level with _views
 
 
 @dataclass(frozen=True)
@@ -101,6 +116,32 @@ def _full_solver(scene: Scene, params: RunParams) -> Callable:
     return solve
 
 
+def _online(scene: Scene, solve: Callable[[int, Prior | None], Estimate], radius_db: LandmarkDatabase,
+            name: str) -> list[Estimate]:
+    """Each protocol's queries along a nearest-neighbour path (file order without truth), each
+    localized with the previous estimate as :class:`Prior` (none after a failure). The prior
+    carries no heading (consecutive queries turn at random) and the radius of the neighbourhood
+    ``radius_db``'s regions would search around it."""
+    queries, n = scene.queries, len(scene.query_list)
+    out: list[Estimate | None] = [None] * n
+    xy = queries.truth_xy if queries.has_truth else np.c_[np.arange(n), np.zeros(n)]
+    reg = radius_db.regions
+    done = 0
+    for protocol in sorted(set(queries.protocol)):
+        idx = np.flatnonzero(np.array(queries.protocol) == protocol)
+        prior = None
+        for q in idx[path_order(xy[idx])]:
+            out[q] = est = solve(int(q), prior)
+            prior = None
+            if est.success:
+                r = reg.holding(est.x, est.y)
+                if r >= 0:
+                    prior = Prior(est.x, est.y, np.nan, reg.radius(r, est.x, est.y))
+        done += len(idx)
+        log.info("%s: %d/%d", name, done, n)
+    return out
+
+
 def run_full(points: pa.Table, members: pa.Table, db_poses: pa.Table, scene: Scene,
              params: RunParams) -> dict[str, MethodRun]:
     """The ``full`` and ``nearest`` methods (output names of rule localize_full)."""
@@ -118,54 +159,53 @@ def run_full(points: pa.Table, members: pa.Table, db_poses: pa.Table, scene: Sce
 
 
 def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, points: pa.Table,
-                members: pa.Table, scene: Scene, params: RunParams) -> dict[str, MethodRun]:
-    """The methods of one region setting, by output name of rule localize_setting: regions,
-    online, kcover, random, ilp."""
-    queries, query_list, n_queries = scene.queries, scene.query_list, len(scene.query_list)
-    full = full_database(points, members, descriptors=params.descriptors, name="full")
-    region_db = region_database(landmarks, regions, points, members, descriptors=params.descriptors,
+                members: pa.Table, db_poses: pa.Table, scene: Scene, params: RunParams) -> dict[str, MethodRun]:
+    """The methods of one region setting (module doc), by output name of rule localize_setting."""
+    query_list, n_queries, loc = scene.query_list, len(scene.query_list), params.localizer
+    cam, h = scene.camera, scene.height
+    full = with_seen(full_database(points, members, descriptors=params.descriptors, name="full"), members, db_poses)
+    region_db = region_database(landmarks, regions, points, members, db_poses, descriptors=params.descriptors,
                                 name=setting)
     kidnapped = _run(setting, region_db, lambda db, q: localize_regions(
-        db, query_list[q], scene.camera, scene.height, params.localizer, _rng(params.seed, q, 2)),
-        n_queries)
+        db, query_list[q], cam, h, loc, _rng(params.seed, q, 2)), n_queries)
     out = {"regions": _method(f"regions_{setting}", region_db, kidnapped, scene, region_db)}
-
-    # on-line: each protocol's queries along a nearest-neighbour path (file order without truth),
-    # the previous query's chosen region tried first
-    online = [None] * n_queries
-    xy = queries.truth_xy if queries.has_truth else np.c_[np.arange(n_queries), np.zeros(n_queries)]
-    for protocol in sorted(set(queries.protocol)):
-        idx = np.flatnonzero(np.array(queries.protocol) == protocol)
-        prior = None
-        for q in idx[path_order(xy[idx])]:
-            est = localize_regions(region_db, query_list[q], scene.camera, scene.height, params.localizer,
-                                   _rng(params.seed, q, 3), prior)
-            online[q] = est
-            prior = est.region if est.success else None
+    online = _online(scene, lambda q, prior: localize_regions(region_db, query_list[q], cam, h, loc,
+                                                              _rng(params.seed, q, 3), prior),
+                     region_db, f"online_{setting}")
     out["online"] = _method(f"online_{setting}", region_db, online, scene, region_db)
 
     n = region_db.n_points
-    pose, cls = visibility_rows(members, full)
+    nodes = "views" if setting.endswith("_views") else "poses"
+    node, cls = visibility_rows(members, full, nodes)
     choices = {
-        "kcover": lambda: k_cover(pose, cls, n, k),
+        "flat": lambda: region_db.point_id,
+        "kcover": lambda: k_cover(node, cls, n, k),
         "random": lambda: random_subset(cls, n, np.random.default_rng([params.seed, 4])),
-        "ilp": lambda: summarization_ilp(pose, cls, n, k, params.ilp_node_limit),
+        "ilp": lambda: summarization_ilp(node, cls, n, k, params.ilp_node_limit),
     }
+    kcover = None
     for method, choose in choices.items():
         chosen = choose() if n > 0 else np.zeros(0, np.int64)
         db = subset(full, chosen, f"{method}_{setting}")
+        kcover = db if method == "kcover" else kcover
         out[method] = _method(db.name, db, _run(db.name, db, _full_solver(scene, params), n_queries), scene)
+    for method, db in (("kcover-online", kcover), ("full-online", full)):
+        name = f"{method}_{setting}"
+        est = _online(scene, lambda q, prior, db=db: localize_full(db, query_list[q], cam, h, loc,
+                                                                   _rng(params.seed, q, 5), prior),
+                      region_db, name)
+        out[method] = _method(name, db, est, scene)
     return out
 
 
 def run_database(database: str, points: pa.Table, members: pa.Table, db_poses: pa.Table,
                  regions: pa.Table | None, scene: Scene, params: RunParams) -> dict[str, MethodRun]:
     """The methods of one localize job: :func:`run_full` for ``full``, else :func:`run_setting`
-    of the region setting ``<algorithm>_k<k>_e<eps>`` (its regions table; no model views)."""
+    of the region setting ``<algorithm>_k<k>_e<eps>[_views]`` (its regions table; no model views)."""
     if database == "full":
         return run_full(points, members, db_poses, scene, params)
-    found = re.search(r"_k(\d+)_e\d+$", database)
+    found = SETTING.search(database)
     if found is None:
-        raise ValueError(f"{database!r} is not a region setting <algorithm>_k<k>_e<eps>")
+        raise ValueError(f"{database!r} is not a region setting <algorithm>_k<k>_e<eps>[_views]")
     return run_setting(database, int(found[1]), LANDMARKS_SCHEMA.empty_table(), regions, points, members,
-                       scene, params)
+                       db_poses, scene, params)

@@ -35,10 +35,13 @@ ESTIMATES_SCHEMA = pa.schema([
     ("region_has_nearest", pa.bool_()),    # the chosen region holds the query's nearest grid pose
     ("matches", pa.int32()),               # ratio-test matches (all images, whole search)
     ("inliers", pa.int32()),               # inliers of the accepted pose
-    ("candidates", pa.int32()),            # region candidates tried
+    ("candidates", pa.int32()),            # pose hypotheses solved
     ("descriptors_searched", pa.int64()),  # database descriptors matched against
-])  # each query's wall time (matching and pose) is in the sidecar <table>.seconds.json
-SECONDS_MEANING = "wall seconds of each query (matching and pose), in the table's row order"
+    ("bytes_touched", pa.int64()),         # payload bytes of the points and descriptors searched
+    ("prior_used", pa.bool_()),            # on-line: the prior search gave the pose (no fallback)
+])  # each query's wall and CPU time (matching and pose) are in the sidecar <table>.seconds.json
+SECONDS_MEANING = ("seconds: wall seconds of each query (matching and pose), cpu_seconds: its process "
+                   "CPU seconds (one thread), in the table's row order")
 
 
 def read_query_features(features_path: str, images: list[str], offsets_deg, query_of_image,
@@ -68,6 +71,8 @@ def estimates_table(pose, protocol, estimates, region_has_nearest) -> pa.Table:
         "matches": [int(r.n_matches) for r in e], "inliers": [int(r.n_inliers) for r in e],
         "candidates": [int(r.candidates) for r in e],
         "descriptors_searched": [int(r.descriptors_searched) for r in e],
+        "bytes_touched": [int(r.bytes_touched) for r in e],
+        "prior_used": [bool(r.prior_used) for r in e],
     }
     return pa.table(cols, schema=ESTIMATES_SCHEMA)
 

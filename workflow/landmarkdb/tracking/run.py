@@ -16,7 +16,7 @@ import numpy as np
 
 from . import ekf as ekf_mod
 from ..camera import Camera
-from ..localize import LandmarkDatabase, LocalizeParams, Query, localize_full, localize_regions
+from ..localize import LandmarkDatabase, LocalizeParams, Prior, Query, localize_full, localize_regions
 from ..logs import progress
 from .floor import FreeFloor
 from .frames import observe, pair_hypotheses
@@ -109,10 +109,10 @@ def run_dead_reckoning(seq: Sequence) -> Track:
 def run_single_frame(seq: Sequence, frames: list[Query], cams: np.ndarray, db: LandmarkDatabase,
                      camera: Camera, height: float, params: LocalizeParams, seed: int) -> Track:
     """The localize stage's single-frame localizer on every frame, no filter: the region database
-    in its on-line mode (the previous frame's region and its neighbours first), the full database
-    with all its descriptors. A frame without a pose has no estimate."""
+    in its on-line mode (the neighbourhood of the region holding the previous frame's estimate
+    first), the full database with all its descriptors. A frame without a pose has no estimate."""
     out = _track(len(seq.frames))
-    region = None
+    prior = None
     for t, f in enumerate(seq.frames):
         q = frames[f]
         query = Query(tuple(q.keypoints[c] for c in cams), tuple(q.descriptors[c] for c in cams),
@@ -120,8 +120,8 @@ def run_single_frame(seq: Sequence, frames: list[Query], cams: np.ndarray, db: L
         rng = np.random.default_rng([seed, 3, t])
         start = time.process_time()
         if db.regions is not None:
-            est = localize_regions(db, query, camera, height, params, rng, prior_region=region)
-            region = est.region if est.success else None
+            est = localize_regions(db, query, camera, height, params, rng, prior)
+            prior = Prior(est.x, est.y, est.yaw_deg) if est.success else None
         else:
             est = localize_full(db, query, camera, height, params, rng)
         out.seconds[t] = time.process_time() - start

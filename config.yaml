@@ -102,6 +102,39 @@ render:
         repeated_posters: 5
         floor_tile_m: 0.6
       supersampling: 3
+    # A second room of room's scale for results on a scene nothing was tuned on (not in the default
+    # run; --config dataset=room-b): another size, ceiling, texture seed, poster count, floor tile,
+    # three other boxes and another grid (18 x 13 poses at 30 cm), 4 headings each = 936 images.
+    room-b:
+      seed: 23
+      room_size: [8.0, 7.0, 2.8]
+      grid:
+        shape: [18, 13]
+        spacing: 0.3
+        origin: [1.35, 1.6]
+      headings_deg: [0, 90, 180, 270]
+      camera:
+        width: 640
+        height: 480
+        hfov_deg: 60.0
+        height_m: 1.0
+      jitter:
+        position_m: 0.02
+        yaw_deg: 1.0
+        tilt_deg: 0.3
+      exposure:
+        gain_sigma: 0.05
+        noise_sigma: 1.0
+      obstacles:
+        - [5.0, 5.6, 5.8, 6.4, 1.0]
+        - [1.2, 0.3, 2.0, 1.1, 0.7]
+        - [6.9, 2.5, 7.6, 3.4, 1.6]
+      textures:
+        texels_per_m: 400
+        posters: 18           # the walls' 22 slots: 18 + 4 copies
+        repeated_posters: 4
+        floor_tile_m: 0.5
+      supersampling: 3
 
 # --- Stage "features": SIFT keypoints and descriptors (OpenCV) -------------------------------
 features:
@@ -379,7 +412,7 @@ simulate:
         range_min_m: [{p: 1.0, normal: [0.65, 0.2]}]
         range_max_m: [{p: 1.0, normal: [17.5, 2.0]}]
 
-# --- Stage "localize": does the landmark database find the robot? (issue 13) -------------------
+# --- Stage "localize": does the landmark database find the robot? ------------------------------
 # Queries that never entered the database are localized against every region database, the full
 # database, same-budget baselines and the nearest database pose; reports/<d>/metrics.json gets a
 # "localization" section. A rendered preset gets a query set (data/<d>/queries/); a user's dataset
@@ -392,12 +425,13 @@ localize:
     counts:                   # per preset: rig queries (one image per database heading, from a
                               # uniformly random base yaw) and single-image queries (random yaw)
       room: {poses: 300, single: 300}
-                              # sample size (issue 17): at 300 a recall's 95 % Wilson interval is at
+                              # sample size: at 300 a recall's 95 % Wilson interval is at
                               # most 0.11 wide (p = 0.5; 0.07 at p = 0.9); 150 each would take ~210 CPU s
                               # off the default run (render, SIFT and 7 localizers per query) but widen
                               # it to 0.16, as wide as the gaps between the region databases: kept at 300
       room-tiny: {poses: 6, single: 6}
       room-large: {poses: 300, single: 300}  # as room's: the database grows, not the query set
+      room-b: {poses: 300, single: 300}
   points:                     # 3-D landmarks (points.parquet): retained classes triangulated from the
                               # fitted poses (poses.parquet, method ours)
     max_ray_residual_deg: 0.5 # a member whose viewing ray misses the point by more is dropped (deg;
@@ -436,7 +470,7 @@ localize:
     exact_match_max: 5000     # databases up to this many descriptors: exact 2-NN, else FLANN kd-trees
     flann_checks: 64          # FLANN leaves visited per query descriptor
 
-# --- Stage "tracking": a moving robot tracked with the landmark databases (issue 16) ------------
+# --- Stage "tracking": a moving robot tracked with the landmark databases ----------------------
 # A rendered preset gets trajectories (data/<d>/trajectories/<name>/: images of a camera rig at the
 # database's heading offsets around the robot's heading, per-frame true pose, noisy wheel odometry);
 # a user's dataset is tracked on every folder it holds there in the same format (README). Trackers:
@@ -447,7 +481,7 @@ tracking:
   seed: 5                     # seeds paths, odometry noise, rendering jitter and every filter
   trajectories:               # per preset: free-floor margin around the sampling area (m) and paths (name: frames)
     room: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}
-                              # sample size (issue 17): the recoveries are one per trajectory (3 here),
+                              # sample size: the recoveries are one per trajectory (3 here),
                               # so fewer trajectories or frames (each ~230 CPU s of render, SIFT and
                               # trackers) would leave convergence and recovery barely measured: kept
     room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}

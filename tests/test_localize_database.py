@@ -5,7 +5,8 @@ import pyarrow as pa
 
 from landmarkdb.features import DESCRIPTOR_SIZE
 from landmarkdb.landmarks import build
-from landmarkdb.localize import full_database, image_poses, region_database, subset, visibility_rows
+from landmarkdb.landmarks import LANDMARKS_SCHEMA
+from landmarkdb.localize import full_database, image_poses, region_database, subset, visibility_rows, with_seen
 from landmarkdb.regions import REGIONS_SCHEMA
 
 # class -> member images; class 14 has no 3-D point
@@ -37,6 +38,15 @@ def _regions():
                      "features": [[10, 11, 14], [10, 11, 14], [12, 13], [12, 13]]}, schema=REGIONS_SCHEMA)
 
 
+def _poses():
+    """The dataset's poses table: pose p at (p, 0), image *_a facing 0 deg, *_b 180 deg."""
+    images = sorted({i for imgs in MEMBERS.values() for i in imgs})
+    pose = [int(i[1]) for i in images]
+    return pa.table({"image": images, "pose": pa.array(pose, pa.int32()), "grid_i": pa.array(pose, pa.int32()),
+                     "grid_j": pa.array([0] * len(pose), pa.int32()), "x": [float(p) for p in pose],
+                     "y": [0.0] * len(pose), "yaw_deg": [0.0 if i.endswith("a") else 180.0 for i in images]})
+
+
 def _fitted():
     images = sorted({i for imgs in MEMBERS.values() for i in imgs})
     n = len(images)
@@ -52,7 +62,7 @@ def test_region_database_from_the_stage_tables():
     rng = np.random.default_rng(0)
     members = _members(rng)
     landmarks = build(_regions(), members, {0: (0.0, 0.0), 1: (1.0, 0.0), 2: (2.0, 0.0)}, _fitted())
-    db = region_database(landmarks, _regions(), _points(), members)
+    db = region_database(landmarks, _regions(), _points(), members, _poses())
     assert db.point_id.tolist() == [10, 11, 12, 13]
     np.testing.assert_array_equal(db.xyz[:, 0], [10, 11, 12, 13])
     reg = db.regions
@@ -60,6 +70,8 @@ def test_region_database_from_the_stage_tables():
     assert [r.tolist() for r in reg.points] == [[0, 1], [2, 3]]
     assert [p.tolist() for p in reg.poses] == [[0, 1], [1, 2]]
     assert [n.tolist() for n in reg.neighbours] == [[1], [0]]  # they share pose 1
+    assert reg.node_xy[:, 0].tolist() == [0.0, 1.0, 2.0] and np.isnan(reg.node_yaw).all()
+    assert reg.holding(0.2, 0.0) == 0 and reg.holding(1.9, 0.1) == 1
     # one representative descriptor per point, taken from the landmarks' own choice
     assert db.n_descriptors == 4 and db.descriptor_point.tolist() == [0, 1, 2, 3]
     lm_desc = {int(f): np.asarray(d, np.float32) for f, d in
@@ -104,3 +116,30 @@ def test_full_database_keeps_every_members_descriptor_with_its_image():
     pose, cls = visibility_rows(members, db)
     assert sorted(zip(pose.tolist(), cls.tolist())) == sorted(
         {(int(i[1]), c) for c in (10, 11, 12, 13) for i in MEMBERS[c]})
+
+
+def test_view_level_regions_have_images_as_nodes():
+    rng = np.random.default_rng(2)
+    members = _members(rng)
+    views = pa.table({"region": pa.array([0, 0, 1, 1], pa.int32()), "pose": pa.array([0, 1, 1, 2], pa.int32()),
+                      "image": ["p0_a", "p1_a", "p1_b", "p2_b"],
+                      "features": [[10, 12], [10, 12], [13, 11], [13, 11]]})
+    db = region_database(LANDMARKS_SCHEMA.empty_table(), views, _points(), members, _poses())
+    reg = db.regions
+    assert [p.tolist() for p in reg.poses] == [[0, 1], [1, 2]]
+    assert reg.neighbours[0].tolist() == [] and reg.neighbours[1].tolist() == []  # no shared image
+    assert reg.holding(1.0, 0.0, 10.0) == 0 and reg.holding(1.0, 0.0, 170.0) == 1  # heading decides
+    node, cls = visibility_rows(members, db, "views")
+    images = sorted({i for imgs in MEMBERS.values() for i in imgs})
+    assert sorted(zip(node.tolist(), cls.tolist())) == sorted(
+        {(images.index(i), c) for c in (10, 11, 12, 13) for i in MEMBERS[c]})
+
+
+def test_seen_finds_the_points_of_nearby_poses():
+    members = _members(np.random.default_rng(3))
+    db = with_seen(full_database(_points(), members), members, _poses())
+    assert db.seen.points_near(0.0, 0.0, 0.5).tolist() == [0, 1]  # pose 0 sees classes 10, 11
+    assert db.seen.points_near(2.0, 0.0, 1.1).tolist() == [0, 1, 2, 3]  # poses 1 and 2
+    small = subset(db, np.array([12, 13]), "two")
+    assert small.seen.points_near(0.0, 0.0, 0.5).tolist() == []
+    assert small.seen.points_near(2.0, 0.0, 0.5).tolist() == [0, 1]

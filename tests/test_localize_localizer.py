@@ -1,14 +1,25 @@
-"""Localizers on synthetic databases: region voting, on-line mode, full database, nearest pose,
-failures reported as failures."""
+"""Localizers on synthetic databases, with config.yaml's localizer parameters: region voting and
+hypotheses scored on every match, the on-line mode from a prior, the flat localizer with a prior
+radius, nearest pose, failures reported as failures."""
+
+from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+import yaml
 from localize_scenes import CAMERA, HEIGHT, database, descriptors, query, yaw_error
 
-from landmarkdb.localize import (ImagePoses, LandmarkDatabase, LocalizeParams, Query, Regions,
-                                 localize_full, localize_regions, nearest_pose)
+from landmarkdb.localize import (ImagePoses, LandmarkDatabase, LocalizeParams, Prior, Query, Seen,
+                                 localize_full, localize_regions, make_regions, nearest_pose)
+from landmarkdb.localize.localizer import candidate_regions
 
+CONFIG = yaml.safe_load((Path(__file__).resolve().parents[1] / "config.yaml").read_text())
+PARAMS = LocalizeParams(**CONFIG["localize"]["localizer"])  # what the pipeline runs
 K = 6
+# nodes (poses) of the regions: four corners of the floor and one off-centre pose
+NODE_XY = np.array([[6.0, 1.5], [6.0, 4.5], [2.0, 4.5], [2.0, 1.5], [2.5, 2.5]])
 
 
 def _wall(name: str, n: int, rng) -> np.ndarray:
@@ -20,51 +31,104 @@ def _wall(name: str, n: int, rng) -> np.ndarray:
 
 def _region_db(rng) -> LandmarkDatabase:
     """Regions 0..3 with K landmarks on the east, north, west, south wall; region 4 has half on
-    the west and half on the south wall. Overlap graph: a ring 0-1-2-3-0, region 4 next to 2."""
+    the west and half on the south wall. Regions overlap where they share a node: a ring
+    0-1-2-3-0, and region 4 (node 4 only) inside region 2."""
     xyz = np.concatenate([_wall(w, K, rng) for w in ("east", "north", "west", "south")]
                          + [_wall("west", K // 2, rng), _wall("south", K // 2, rng)])
     n = len(xyz)
     rows = tuple(np.arange(r * K, (r + 1) * K) for r in range(5))
-    neighbours = (np.array([1, 3]), np.array([0, 2]), np.array([1, 3, 4]), np.array([0, 2]), np.array([2]))
-    regions = Regions(points=rows, size=np.full(5, K), poses=tuple(np.array([r]) for r in range(5)),
-                      views=((),) * 5, neighbours=neighbours)
+    nodes = (np.array([0, 1]), np.array([1, 2]), np.array([2, 3, 4]), np.array([3, 0]), np.array([4]))
+    regions = make_regions(rows, np.full(5, K), nodes, np.arange(5), NODE_XY)
     return LandmarkDatabase("regions", np.arange(n, dtype=np.int64), xyz, descriptors(n, rng),
                             np.arange(n, dtype=np.int64), regions)
 
 
-def test_region_voting_picks_the_region_whose_landmarks_are_all_seen():
+def test_the_overlap_graph_and_the_region_holding_a_position():
+    db = _region_db(np.random.default_rng(0))
+    reg = db.regions
+    assert [n.tolist() for n in reg.neighbours] == [[1, 3], [0, 2], [1, 3, 4], [0, 2], [2]]
+    assert reg.local[4].tolist() == sorted(reg.points[2].tolist() + reg.points[4].tolist())
+    assert reg.holding(2.6, 2.4) == 4  # node 4 is held by regions 2 and 4: 4 is centred on it
+    assert reg.holding(5.9, 4.4) in (0, 1) and reg.holding(np.nan, 1.0) == -1
+    assert reg.radius(4, 2.5, 2.5) == pytest.approx(np.hypot(0.5, 2.0))  # farthest node of 2 and 4
+
+
+def test_region_localizer_finds_a_single_image_and_reports_the_region_holding_it():
     rng = np.random.default_rng(5)
     db = _region_db(rng)
     q = query(db, (4.0, 3.0), 180.0, [0.0], rng)  # one image facing the west wall
-    est = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(), np.random.default_rng(0))
-    assert est.success and est.region == 2 and est.candidates == 1
+    est = localize_regions(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0))
+    assert est.success and est.region == db.regions.holding(est.x, est.y)
     assert np.hypot(est.x - 4.0, est.y - 3.0) < 0.05 and yaw_error(est.yaw_deg, 180.0) < 0.5
-    assert est.n_inliers >= K
+    assert est.n_inliers >= PARAMS.min_inliers and est.descriptors_searched == db.n_descriptors
+    assert est.cpu_seconds > 0 and est.bytes_touched == db.nbytes
 
 
-def test_region_rig_query_and_pnp_solver():
+@pytest.mark.parametrize("solver", ["planar", "pnp"])
+def test_region_rig_query_with_either_solver(solver):
     rng = np.random.default_rng(6)
     db = _region_db(rng)
     q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng)
-    for solver in ("planar", "pnp"):
-        est = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(solver=solver, pnp_min_matches=6),
-                               np.random.default_rng(0))
-        assert est.success, solver
-        assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.1 and yaw_error(est.yaw_deg, 40.0) < 1.0
+    est = localize_regions(db, q, CAMERA, HEIGHT, replace(PARAMS, solver=solver), np.random.default_rng(0))
+    assert est.success
+    assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.1 and yaw_error(est.yaw_deg, 40.0) < 1.0
 
 
-def test_online_mode_searches_the_prior_region_and_neighbours_first():
+def test_every_hypothesis_is_scored_on_all_matches():
+    """A region whose landmarks sit at wrong 3-D positions wins the vote (its descriptors match
+    best) but not the pose: the pose that explains the other walls' matches does, and its
+    inliers are counted over every region's matches, not its own k."""
+    rng = np.random.default_rng(11)
+    db = _region_db(rng)
+    q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng, noise_px=1.0)
+    xyz = db.xyz.copy()
+    xyz[db.regions.points[0]] += rng.uniform(-1.5, 1.5, (K, 3)) * [0, 1, 1]  # east wall, scrambled
+    bad = replace(db, xyz=xyz)
+    est = localize_regions(bad, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0))
+    assert est.success and est.candidates >= 2
+    assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.05 and yaw_error(est.yaw_deg, 40.0) < 0.5
+    assert est.n_inliers > K  # inliers over every region's matches, not one region's k
+
+
+def test_candidates_tied_with_the_last_are_all_tried_never_cut_by_id():
+    db = _region_db(np.random.default_rng(1))
+    matched = np.ones(db.n_points, bool)  # a rig seeing everything: every region has K votes
+    # region 2's neighbourhood (it overlaps 1, 3 and 4) has most support: first, and alone at 1
+    assert candidate_regions(db, matched, replace(PARAMS, max_candidates=1)).tolist() == [2]
+    # at 2, regions 0, 1 and 3 tie for the second place (votes and support): all three are solved
+    order = candidate_regions(db, matched, replace(PARAMS, max_candidates=2))
+    assert order[0] == 2 and sorted(order[1:].tolist()) == [0, 1, 3]
+    matched[db.regions.points[1]] = False
+    assert 1 not in candidate_regions(db, matched, PARAMS).tolist()  # no vote: no candidate
+
+
+def test_online_mode_searches_the_neighbourhood_of_the_region_holding_the_prior():
     rng = np.random.default_rng(7)
     db = _region_db(rng)
     q = query(db, (4.0, 3.0), 180.0, [0.0], rng)
-    params = LocalizeParams()
-    cold = localize_regions(db, q, CAMERA, HEIGHT, params, np.random.default_rng(0))
-    warm = localize_regions(db, q, CAMERA, HEIGHT, params, np.random.default_rng(0), prior_region=1)
-    assert warm.success and warm.region == 2
-    assert warm.descriptors_searched == 3 * K < cold.descriptors_searched == db.n_descriptors
-    lost = localize_regions(db, q, CAMERA, HEIGHT, params, np.random.default_rng(0), prior_region=0)
-    assert lost.success and lost.region == 2  # west wall not in 0's neighbourhood: global voting
-    assert lost.descriptors_searched == 3 * K + db.n_descriptors
+    cold = localize_regions(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0))
+    warm = localize_regions(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0), Prior(2.5, 2.5, np.nan))
+    assert warm.success and warm.prior_used
+    local = len(db.regions.local[4])  # regions 4 and 2: the west wall's landmarks
+    assert warm.descriptors_searched == local < cold.descriptors_searched == db.n_descriptors
+    assert warm.bytes_touched < cold.bytes_touched
+    lost = localize_regions(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0), Prior(6.0, 1.6, np.nan))
+    assert lost.success and not lost.prior_used  # prior at the east wall: fell back to every region
+    assert lost.descriptors_searched == len(db.regions.local[db.regions.holding(6.0, 1.6)]) + db.n_descriptors
+
+
+def test_flat_localizer_with_a_prior_radius_searches_what_nearby_poses_see():
+    rng = np.random.default_rng(8)
+    base = database(400, rng)
+    west = base.xyz[:, 0] < 4.0  # pose 0 at (2, 3) sees the western half, pose 1 at (6, 3) the rest
+    inc = sp.csr_array(np.vstack([west, ~west]))
+    db = replace(base, seen=Seen(np.array([[2.0, 3.0], [6.0, 3.0]]), inc))
+    q = query(db, (2.5, 3.0), 180.0, [0.0], rng)
+    near = localize_full(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0), Prior(2.2, 3.0, np.nan, 1.0))
+    assert near.success and near.prior_used and near.descriptors_searched == int(west.sum())
+    assert np.hypot(near.x - 2.5, near.y - 3.0) < 0.05
+    with pytest.raises(ValueError, match="radius"):
+        localize_full(base, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0), Prior(2.2, 3.0, np.nan, 1.0))
 
 
 def test_full_database_localizes_a_rig_and_a_single_image():
@@ -73,7 +137,7 @@ def test_full_database_localizes_a_rig_and_a_single_image():
     for offsets in ([0.0, 90.0, 180.0, 270.0], [90.0]):
         q = query(db, (2.0, 4.0), 250.0, offsets, rng)
         for solver in ("planar", "pnp"):
-            est = localize_full(db, q, CAMERA, HEIGHT, LocalizeParams(solver=solver), np.random.default_rng(0))
+            est = localize_full(db, q, CAMERA, HEIGHT, replace(PARAMS, solver=solver), np.random.default_rng(0))
             assert est.success and est.region == -1, (offsets, solver)
             assert np.hypot(est.x - 2.0, est.y - 4.0) < 0.05 and yaw_error(est.yaw_deg, 250.0) < 0.5
 
@@ -83,8 +147,8 @@ def test_a_query_that_matches_nothing_is_a_failure_not_a_pose():
     db = _region_db(rng)
     kp = rng.uniform((0, 0), (640, 480), (80, 2))
     q = Query((kp,), (descriptors(80, rng),), (0.0,))
-    for est in (localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(), np.random.default_rng(0)),
-                localize_full(db, q, CAMERA, HEIGHT, LocalizeParams(), np.random.default_rng(0))):
+    for est in (localize_regions(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0)),
+                localize_full(db, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0))):
         assert not est.success and est.region == -1 and np.isnan([est.x, est.y, est.yaw_deg]).all()
 
 
@@ -96,18 +160,6 @@ def test_nearest_pose_returns_the_best_matching_database_image():
     poses = ImagePoses(np.array([1.0, 2.0]), np.array([1.0, 3.0]), np.array([0.0, 90.0]))
     seen = db.descriptors[120:170] + rng.normal(0, 10, (50, 128)).astype(np.float32)
     q = Query((rng.uniform(0, 400, (50, 2)),), (seen,), (270.0,))
-    est = nearest_pose(db, poses, q, LocalizeParams())
+    est = nearest_pose(db, poses, q, PARAMS)
     assert est.success and (est.x, est.y) == (2.0, 3.0) and est.yaw_deg == pytest.approx(180.0)
     assert est.n_inliers == 50
-
-
-def test_refine_with_all_matches_uses_the_other_regions_landmarks():
-    rng = np.random.default_rng(11)
-    db = _region_db(rng)
-    q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng, noise_px=1.0)
-    one = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(), np.random.default_rng(0))
-    every = localize_regions(db, q, CAMERA, HEIGHT, LocalizeParams(refine_with_all_matches=True),
-                             np.random.default_rng(0))
-    assert one.success and every.success and every.region == one.region
-    assert one.n_inliers <= K < every.n_inliers
-    assert np.hypot(every.x - 3.5, every.y - 2.5) < 0.05 and yaw_error(every.yaw_deg, 40.0) < 0.5

@@ -1,12 +1,15 @@
-"""Localization metrics: errors with heading wrap-around, recall with misses, medians, the aim."""
+"""Localization metrics: errors with heading wrap-around, recall with misses, medians, paired tests,
+the aims."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
 
-from landmarkdb.localize.metrics import (aim, localization_summary, online_savings, pose_errors,
-                                        recall_key)
+from landmarkdb.localize.metrics import (aims, best_setting, localization_summary, mcnemar, online_savings,
+                                        pose_errors, recall_key)
 
 
 def test_heading_error_wraps_around():
@@ -43,37 +46,55 @@ def test_region_hits_count_over_all_queries():
     assert s["region_contains_nearest_pose"] == pytest.approx(1 / 3)
 
 
-def methods(recalls: dict[str, tuple[int, float]]) -> dict:
-    key = recall_key(0.5, 5.0)
-    return {n: {"database": {"landmarks": lm}, "rig": {key: r}} for n, (lm, r) in recalls.items()}
+def methods(recalls: dict[str, tuple[int, float]], protocol: str = "rig") -> dict:
+    key = recall_key(0.25, 2.0)
+    return {n: {"database": {"landmarks": lm}, protocol: {key: r}} for n, (lm, r) in recalls.items()}
 
 
-def test_aim_picks_the_best_small_region_database_and_compares_its_baselines():
+def test_best_setting_is_the_best_region_database_ten_times_smaller_than_full():
     m = methods({"full": (1000, 0.9), "regions_A_k4_e0": (200, 0.95), "regions_A_k6_e0": (90, 0.88),
-                 "regions_A_k8_e0": (50, 0.7), "kcover_A_k6_e0": (90, 0.8), "random_A_k6_e0": (90, 0.5),
-                 "ilp_A_k6_e0": (90, 0.87)})
-    a = aim(m)
-    assert a["best"] == "regions_A_k6_e0"  # k4 is larger than full / 10
-    assert a["smaller_by_factor"] and a["met_recall"] and a["beats_baselines"]
-    assert a["recall_share_of_full"] == pytest.approx(0.88 / 0.9)
-    m["ilp_A_k6_e0"]["rig"][recall_key(0.5, 5.0)] = 0.89
-    assert not aim(m)["beats_baselines"]
+                 "regions_A_k8_e0": (50, 0.7), "regions_A_k4_e0_views": (60, 0.99), "kcover_A_k6_e0": (90, 0.8)})
+    assert best_setting(m, views=False) == "A_k6_e0"  # k4 is larger than full / 10; views apart
+    assert best_setting(m, views=True) == "A_k4_e0_views"
+    assert best_setting(methods({"full": (100, 0.9), "regions_A_k4_e0": (50, 0.9)}), views=False) == "A_k4_e0"
 
 
-def test_aim_without_a_small_enough_database_says_so():
-    a = aim(methods({"full": (100, 0.9), "regions_A_k4_e0": (50, 0.9)}))
-    assert a["best"] == "regions_A_k4_e0" and not a["smaller_by_factor"]
+def test_mcnemar_is_the_exact_binomial_test_of_the_discordant_pairs():
+    a = np.array([True] * 10 + [False] * 2 + [True] * 20)
+    b = np.array([False] * 10 + [True] * 2 + [True] * 20)
+    t = mcnemar(a, b)
+    assert (t["a_only"], t["b_only"]) == (10, 2)
+    assert t["p_value"] == pytest.approx(2 * sum(math.comb(12, i) for i in range(3)) / 2 ** 12)
+    assert mcnemar(a, a)["p_value"] == 1.0
+
+
+def test_aims_are_judged_on_the_best_setting():
+    m = methods({"full": (1000, 0.9), "regions_A_k6_e0": (90, 0.88), "kcover_A_k6_e0": (90, 0.89),
+                 "flat_A_k6_e0": (90, 0.87), "online_A_k6_e0": (90, 0.88)})
+    not_worse = {"a_only": 3, "b_only": 5, "p_value": 0.7}
+    paired = {"A_k6_e0": {p: {"flat_vs_kcover": {"0.25m_2deg": not_worse}} for p in ("rig", "single")}}
+    online = {"A_k6_e0": {"vs_full": {"descriptors_searched_ratio": 0.05, "cpu_ratio": 0.3}}}
+    a = aims(m, paired, online)
+    assert a["selection"]["met"] and a["selection"]["setting"] == "A_k6_e0"
+    assert a["region_localizer"]["met"]  # 0.88 >= 0.95 * 0.9 with 11x fewer landmarks
+    assert a["region_localizer"]["recall_share_of_full"] == pytest.approx(0.88 / 0.9)
+    assert not a["online_cost"]["met"]  # descriptors 1/20, but CPU only 1/3.3
+    worse = {"a_only": 0, "b_only": 12, "p_value": 0.0005}
+    paired["A_k6_e0"]["single"]["flat_vs_kcover"]["0.25m_2deg"] = worse
+    assert not aims(m, paired, online)["selection"]["met"]
+    m["regions_A_k6_e0"]["rig"][recall_key(0.25, 2.0)] = 0.8
+    assert not aims(m, paired, online)["region_localizer"]["met"]
 
 
 def test_online_savings_are_ratios_of_totals():
     kid = {"descriptors_searched": np.array([100, 100]), "matches": np.array([10, 10]),
-           "seconds": np.array([1.0, 1.0]), "success": np.array([True, False])}
+           "seconds": np.array([1.0, 1.0]), "cpu_seconds": np.array([1.0, 3.0]), "success": np.array([True, False])}
     onl = {"descriptors_searched": np.array([20, 100]), "matches": np.array([4, 10]),
-           "seconds": np.array([0.5, 1.0]), "success": np.array([True, True])}
+           "seconds": np.array([0.5, 1.0]), "cpu_seconds": np.array([0.5, 0.5]), "success": np.array([True, True])}
     s = online_savings(kid, onl)
-    assert s["descriptors_searched_ratio"] == pytest.approx(0.6)
+    assert s["descriptors_searched_ratio"] == pytest.approx(0.6) and s["cpu_ratio"] == pytest.approx(0.25)
     assert s["matches_ratio"] == pytest.approx(0.7) and s["time_ratio"] == pytest.approx(0.75)
-    assert s["success_kidnapped"] == 0.5 and s["success_online"] == 1.0
+    assert s["success_kidnapped"] == 0.5 and s["success_online"] == 1.0 and s["bytes_touched_ratio"] is None
 
 
 def test_timing_sidecar_round_trip_and_refusals(tmp_path):

@@ -281,39 +281,44 @@ def test_page_renders_in_headless_chromium(full, tmp_path):
     assert (ink > 0).mean() > 0.5  # text and figures on most rows, not a blank page
 
 
-def test_localization_section_shows_methods_aim_and_failure_map():
+def test_localization_section_shows_methods_aims_tests_and_failure_map():
     import pyarrow as pa
 
+    from landmarkdb.localize.metrics import aims
     from landmarkdb.localize.tables import ESTIMATES_SCHEMA
     from landmarkdb.report.localization import localization_section
 
     data = synthetic_data()
-    key = "recall_0.5m_5deg"
-    rig = {"queries": 3, "failure_rate": 1 / 3, key: 1 / 3, "recall_0.25m_2deg": 0.0, "recall_5m_10deg": 2 / 3,
+    key = "recall_0.25m_2deg"
+    rig = {"queries": 3, "failure_rate": 1 / 3, key: 1 / 3, "recall_0.5m_5deg": 1 / 3, "recall_5m_10deg": 2 / 3,
            "median_position_error_m": 0.3, "median_heading_error_deg": 1.0, "time_median_s": 0.01,
-           "time_p95_s": 0.02}
+           "time_p95_s": 0.02, "cpu_mean_ms": 5.0, "descriptors_searched_mean": 40.0, "bytes_touched_mean": 5000.0}
     methods = {n: {"database": {"landmarks": lm, "descriptors": 2 * lm, "bytes": 100 * lm}, "rig": dict(rig)}
-               for n, lm in (("full", 1000), ("regions_B.2_k4_e0", 50), ("kcover_B.2_k4_e0", 50))}
+               for n, lm in (("full", 1000), ("regions_B.2_k4_e0", 50), ("kcover_B.2_k4_e0", 50),
+                             ("flat_B.2_k4_e0", 50))}
     methods["kcover_B.2_k4_e0"]["rig"][key] = 0.0
-    from landmarkdb.localize.metrics import aim
-    loc = {"methods": methods, "truth": True, "online": {}, "aim": {"rig": aim(methods)}}
+    test = {"a_only": 1, "b_only": 0, "p_value": 1.0}
+    paired = {"B.2_k4_e0": {p: {"flat_vs_kcover": {"0.25m_2deg": test}} for p in ("rig", "single")}}
+    loc = {"methods": methods, "truth": True, "online": {}, "paired": paired, "aims": aims(methods, paired, {})}
     queries = pa.table({"x": [1.0, 2.0, 3.0], "y": [1.0, 1.0, 1.0], "yaw_deg": [0.0, 90.0, 180.0],
                         "protocol": ["rig"] * 3})
     est = {c: [] for c in ESTIMATES_SCHEMA.names}
     for q, (x, ok) in enumerate(((1.1, True), (4.0, True), (float("nan"), False))):
         row = dict(query=q, pose=q, protocol="rig", x=x, y=1.0, yaw_deg=[0.0, 90.0, float("nan")][q], success=ok,
                    region=0 if ok else -1, region_has_nearest=ok, matches=10, inliers=5 if ok else 0,
-                   candidates=1, descriptors_searched=100, seconds=0.01)
+                   candidates=1, descriptors_searched=100, bytes_touched=13200, prior_used=False)
         for c in est:
             est[c].append(row[c])
     data = replace(data, metrics={**data.metrics, "localization": loc}, queries=queries,
                    localization={"regions_B.2_k4_e0": pa.table(est, schema=ESTIMATES_SCHEMA)})
     section, figs = localization_section(data)
     html = section.body
-    assert "regions_B.2_k4_e0" in html and "Aim met: yes" in html  # 20x fewer, same recall, beats K-cover
+    assert "regions_B.2_k4_e0" in html and "flat_B.2_k4_e0" in html
+    assert "Region localizer (met)" in html  # 20x fewer landmarks, the full database's recall
+    assert "Selection (met)" in html and "flat vs kcover" in html  # the paired test's row
     assert set(figs) == {"localization_recall", "localization_failures"}
     assert all(p.startswith(PNG) and p in _embedded(html) for p in figs.values())
-    methods["kcover_B.2_k4_e0"]["rig"][key] = 0.5
-    loc["aim"]["rig"] = aim(methods)
+    methods["regions_B.2_k4_e0"]["rig"][key] = 0.2
+    loc["aims"] = aims(methods, paired, {})
     section, _ = localization_section(replace(data, metrics={**data.metrics, "localization": loc}))
-    assert "Aim met: no" in section.body
+    assert "Region localizer (not met)" in section.body

@@ -1,7 +1,8 @@
 """Query descriptors to database descriptors: OpenCV 2-NN and Lowe's ratio test.
 
 Small descriptor sets (up to ``exact_max``: a region and its neighbours in the on-line mode, most
-region databases) are searched exactly with ``cv2.BFMatcher`` (L2). Larger ones use a FLANN
+region databases) are searched exactly with ``cv2.batchDistance`` (L2, K = 2: the same neighbours
+as ``cv2.BFMatcher.knnMatch`` without a Python object per match, half its time on 60 descriptors). Larger ones use a FLANN
 randomized kd-tree forest (``cv2.flann_Index``), built once per database: under load on this
 2-core machine brute force took 1.9-3.2 s for 300 query descriptors against 33,000, FLANN 0.09 s
 (``checks`` 64). FLANN draws its trees from OpenCV's global RNG; seeding it (``cv2.setRNGSeed``)
@@ -54,10 +55,8 @@ class DescriptorIndex:
                      ) -> tuple[np.ndarray, np.ndarray]:
         """(indices (n, 2), L2 distances (n, 2)) of each query's two nearest descriptors."""
         if len(self.descriptors) <= exact_max:
-            knn = cv2.BFMatcher(cv2.NORM_L2).knnMatch(q, self.descriptors, k=2)
-            idx = np.array([[m[0].trainIdx, m[1].trainIdx] for m in knn], dtype=np.int64)
-            dist = np.array([[m[0].distance, m[1].distance] for m in knn], dtype=np.float32)
-            return idx, dist
+            dist, idx = cv2.batchDistance(q, self.descriptors, cv2.CV_32F, normType=cv2.NORM_L2, K=2)
+            return idx.astype(np.int64), dist.astype(np.float32)
         if self._flann is None:
             cv2.setRNGSeed(_FLANN_SEED)
             self._flann = cv2.flann_Index(self.descriptors, {"algorithm": _FLANN_KDTREE,

@@ -15,7 +15,7 @@ from ..dataset import unique_poses
 from ..pose_graph import PositionGraph, pose_adjacency
 from .maps import PoseGrid
 
-_SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
+_SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)(_views)?$")
 _JOB_NUMBER = re.compile(r"[_/]\d+$")  # chunk_3, match_0, rect-type1/0
 STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks",
                "worlds", "decompose", "optimum")  # the last three: the simulator's
@@ -85,10 +85,10 @@ def keypoints_per_image(poses: pa.Table, features: pa.Table) -> np.ndarray:
 
 
 def parse_setting(name: str) -> tuple[str, int, int]:
-    """(algorithm, k, eps) of a setting name such as ``B.2_k4_e1``."""
+    """(algorithm, k, eps) of a setting name such as ``B.2_k4_e1`` (or view-level ``B.2_k4_e1_views``)."""
     m = _SETTING.match(name)
     if not m:
-        raise ValueError(f"not a region setting name (<algorithm>_k<k>_e<eps>): {name!r}")
+        raise ValueError(f"not a region setting name (<algorithm>_k<k>_e<eps>[_views]): {name!r}")
     return m["algorithm"], int(m["k"]), int(m["eps"])
 
 

@@ -1,46 +1,56 @@
-"""The report's localization section (issue 13): the methods table, recall at (0.5 m, 5 deg)
-against database size, and a floor map of where the best region database fails."""
+"""The report's localization section: the methods tables (the selection with one localizer, and
+each database with its own), recall against database size, the paired tests, the on-line cost,
+the aims, and a floor map of where the best region database fails."""
 
 from __future__ import annotations
 
 import numpy as np
 import pyarrow as pa
 
-from ..localize.metrics import AIM_THRESHOLD, THRESHOLDS, recall_key
+from ..localize.metrics import AIM_THRESHOLD, THRESHOLDS, recall_key, split_name
 from . import figures as fg
 from . import html as h
 from .data import ReportData, parse_setting
 
 Figures = dict[str, bytes]
 FAMILIES = {"regions": ("region database (ours)", "C0", "o"), "online": ("region database, on-line", "C9", "."),
-            "kcover": ("K-cover", "C1", "s"), "random": ("random", "C2", "^"), "ilp": ("summarization ILP", "C3", "D"),
-            "full": ("full database", "k", "*"), "nearest": ("nearest database pose", "0.5", "x")}
+            "flat": ("region landmarks, flat localizer", "C4", "P"),
+            "kcover": ("K-cover", "C1", "s"), "kcover-online": ("K-cover, on-line", "C5", "v"),
+            "random": ("random", "C2", "^"), "ilp": ("summarization ILP", "C3", "D"),
+            "full": ("full database", "k", "*"), "full-online": ("full database, on-line", "0.3", "X"),
+            "nearest": ("nearest database pose", "0.5", "x")}
+ONE_LOCALIZER = ("full", "flat", "kcover", "ilp", "random", "nearest")  # the selection measured alone
+OWN_LOCALIZER = ("full", "regions", "online", "kcover", "kcover-online", "full-online")
+HEADER = (["method", *[f"recall ({m:g} m, {d:g}°)" for m, d in THRESHOLDS], "median pos. error (m)",
+           "median heading error (°)", "failures", "region holds nearest pose", "landmarks", "KiB",
+           "descriptors searched / query", "KiB touched / query", "CPU / query (ms)", "prior used"])
 
 
 def family(name: str) -> str:
     """Method family of a per-query table name (regions_<setting>, full, ...)."""
-    return name.split("_", 1)[0]
+    return split_name(name)[0]
 
 
 def _order(name: str) -> tuple:
-    fam = family(name)
-    setting = name[len(fam) + 1:]
-    return (list(FAMILIES).index(fam) if fam in FAMILIES else 99,
-            parse_setting(setting) if setting else ("", 0, 0), name)
+    fam, setting = split_name(name)
+    return (parse_setting(setting) if setting else ("", 0, 0), setting or "",
+            list(FAMILIES).index(fam) if fam in FAMILIES else 99, name)
 
 
-def methods_rows(methods: dict, protocol: str) -> list[list[object]]:
-    """One table row per method on one protocol."""
+def methods_rows(methods: dict, protocol: str, families=tuple(FAMILIES)) -> list[list[object]]:
+    """One table row per method of ``families`` on one protocol."""
     rows = []
     for name in sorted(methods, key=_order):
         m, db = methods[name].get(protocol), methods[name]["database"]
-        if m is None:
+        if m is None or family(name) not in families:
             continue
+        touched = m.get("bytes_touched_mean")
         rows.append([name] + [h.percent(m.get(recall_key(*t))) for t in THRESHOLDS]
                     + [m.get("median_position_error_m"), m.get("median_heading_error_deg"),
                        h.percent(m.get("failure_rate")), h.percent(m.get("region_contains_nearest_pose")),
-                       db["landmarks"], db["descriptors"], db["bytes"] / 1024,
-                       1000 * (m.get("time_median_s") or 0), 1000 * (m.get("time_p95_s") or 0)])
+                       db["landmarks"], db["bytes"] / 1024, m.get("descriptors_searched_mean"),
+                       touched / 1024 if touched is not None else None, m.get("cpu_mean_ms"),
+                       h.percent(m.get("prior_used_share"))])
     return rows
 
 
@@ -92,6 +102,51 @@ def failure_map(queries: pa.Table, table: pa.Table, grid_xy: np.ndarray, name: s
     return fg.png(fig)
 
 
+def _paired_rows(paired: dict) -> list[list[object]]:
+    key = f"{AIM_THRESHOLD[0]:g}m_{AIM_THRESHOLD[1]:g}deg"
+    rows = []
+    for setting in sorted(paired, key=lambda s: (parse_setting(s), s)):
+        for protocol, tests in sorted(paired[setting].items()):
+            for comparison, by_threshold in sorted(tests.items()):
+                t = by_threshold.get(key)
+                if t:
+                    rows.append([setting, protocol, comparison.replace("_vs_", " vs "), t["a_only"], t["b_only"],
+                                 t["p_value"]])
+    return rows
+
+
+def _aims_text(aims: dict) -> str:
+    """One paragraph per aim with the numbers it was judged on."""
+    yes = {True: "met", False: "not met"}
+    thr = f"({AIM_THRESHOLD[0]:g} m, {AIM_THRESHOLD[1]:g}°)"
+    parts = []
+    if "selection" in aims:
+        a = aims["selection"]
+        tests = "; ".join(f"{p}: {t['a_only']} vs {t['b_only']} discordant, p = {h.fmt(t['p_value'])}"
+                          for p, t in a["mcnemar"].items() if t)
+        parts.append(f"Selection ({yes[a['met']]}): with one localizer, the landmarks of {a['setting']} against "
+                     f"K-cover of the same size at {thr}, exact McNemar test ({tests}).")
+    if "region_localizer" in aims:
+        a = aims["region_localizer"]
+        parts.append(f"Region localizer ({yes[a['met']]}): {a['setting']} holds {a['landmarks']} landmarks "
+                     f"({h.fmt(a['landmark_factor'])}× fewer than the full database's {a['full_landmarks']}) and "
+                     f"localizes {h.percent(a['recall'])} of the rig queries at {thr}, "
+                     f"{h.percent(a['recall_share_of_full'])} of the full database's {h.percent(a['full_recall'])} "
+                     f"(K-cover of the same size: {h.percent(a['kcover_recall'])}).")
+    if "single_views" in aims:
+        a = aims["single_views"]
+        parts.append(f"Single images with view-level regions ({yes[a['met']]}): {a['setting']} "
+                     f"{h.percent(a['recall'])} against K-cover of the same size {h.percent(a['kcover_recall'])} "
+                     f"(best pose-level database {a['pose_level_best']}: {h.percent(a['pose_level_recall'])}).")
+    if "online_cost" in aims and aims["online_cost"]["vs_full"]:
+        a = aims["online_cost"]
+        c = a["vs_full"]
+        parts.append(f"On-line cost ({yes[a['met']]}): {a['setting']} on-line searches "
+                     f"{h.percent(c['descriptors_searched_ratio'])} of the full database's descriptors per query "
+                     f"at {h.percent(c['cpu_ratio'])} of its CPU (aim: at most 20 % of each).")
+    return "".join(h.paragraph(p) for p in parts)
+
+
 def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
     loc = data.metrics.get("localization")
     empty = {"localization_recall": fg.png(fg.message("no localization")),
@@ -102,53 +157,59 @@ def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
         return h.Section("localization", "Localization", body), empty
     methods = loc["methods"]
     truth = loc.get("truth", False)
-    header = (["method", *[f"recall ({m:g} m, {d:g}°)" for m, d in THRESHOLDS], "median pos. error (m)",
-               "median heading error (°)", "failures", "region holds nearest pose", "landmarks",
-               "descriptors", "KiB", "time median (ms)", "time p95 (ms)"])
     parts = [h.paragraph(
-        "Every query is localized with no prior (kidnapped robot), except the on-line rows "
-        "(online_*: queries along a nearest-neighbour path, the previous query's region tried first). "
-        "A query without an estimate is a miss. Region databases: ours, one per decomposition setting; "
-        "kcover/random/ilp: the same number of landmarks chosen by the baselines, localized like the "
-        "full database; nearest: the best-matching database image's pose.")]
+        "Every query is localized with no prior (kidnapped robot), except the on-line rows (*-online and "
+        "online_*: queries along a nearest-neighbour path, the previous estimate as prior; the region "
+        "database searches the neighbourhood of the region holding it, K-cover and the full database the "
+        "landmarks seen from database poses within the same radius; all fall back to the whole database). "
+        "A query without an estimate is a miss. Every database is accepted by one rule (enough inliers among "
+        "all of the query's matches). flat_*: a region setting's landmarks localized like the full database; "
+        "kcover/random/ilp: as many landmarks chosen by the baselines; nearest: the best-matching database "
+        "image's pose. CPU is one thread's process time per query (matching and pose).")]
+    if truth:
+        parts.append(_aims_text(loc.get("aims") or {}))
     figs: Figures = dict(empty)
     for protocol in ("rig", "single"):
-        rows = methods_rows(methods, protocol)
-        if rows:
-            parts.append(h.table(header, rows, caption=f"{protocol} queries"))
+        for families, title in ((ONE_LOCALIZER, "the selection, one localizer"),
+                                (OWN_LOCALIZER, "each database with its own localizer")):
+            rows = methods_rows(methods, protocol, families)
+            if rows:
+                parts.append(h.table(HEADER, rows, caption=f"{protocol} queries: {title}"))
+    paired = _paired_rows(loc.get("paired", {}))
+    if paired:
+        parts.append(h.table(["setting", "protocol", "comparison", "only the first right", "only the second right",
+                              "McNemar p (exact)"], paired,
+                             caption=f"Paired tests on the same queries at ({AIM_THRESHOLD[0]:g} m, "
+                                     f"{AIM_THRESHOLD[1]:g}°)"))
     if truth:
         figs["localization_recall"] = recall_figure(methods, "rig")
         parts.append(h.figure(figs["localization_recall"], "recall against database size",
-                              "Recall of rig queries at (0.5 m, 5°) against database landmarks."))
-        goal = (loc.get("aim") or {}).get("rig")
-        if goal:
-            parts.append(h.paragraph(
-                f"Aim: best region database {goal['best']} holds {goal['landmarks']} landmarks "
-                f"({h.fmt(goal['landmark_factor'])}× fewer than the full database's {goal['full_landmarks']}) "
-                f"at {h.percent(goal['recall_share_of_full'])} of its recall at (0.5 m, 5°) "
-                f"({h.percent(goal['recall'])} against {h.percent(goal['full_recall'])}); same-budget "
-                "baselines: " + ", ".join(f"{b} {h.percent(v)}" for b, v in goal["baselines_recall"].items())
-                + f". Aim met: {'yes' if goal['met_recall'] and goal['smaller_by_factor'] and goal['beats_baselines'] else 'no'}."))
-            best = goal["best"]
-            if data.queries is not None and best in data.localization:
-                from ..dataset import unique_poses
-                u = unique_poses(data.poses)
-                figs["localization_failures"] = failure_map(data.queries, data.localization[best],
-                                                            np.c_[u["x"], u["y"]], best, "rig")
-                parts.append(h.figure(figs["localization_failures"], "where the best region database fails",
-                                      f"Rig queries of {best}: localized within (0.5 m, 5°), wrong, or "
-                                      "without a pose (lines: true to estimated position)."))
+                              f"Recall of rig queries at ({AIM_THRESHOLD[0]:g} m, {AIM_THRESHOLD[1]:g}°) "
+                              "against database landmarks."))
+        best = ((loc.get("aims") or {}).get("region_localizer") or {}).get("setting")
+        name = f"regions_{best}"
+        if best and data.queries is not None and name in data.localization:
+            from ..dataset import unique_poses
+            u = unique_poses(data.poses)
+            figs["localization_failures"] = failure_map(data.queries, data.localization[name],
+                                                        np.c_[u["x"], u["y"]], name, "rig")
+            parts.append(h.figure(figs["localization_failures"], "where the best region database fails",
+                                  f"Rig queries of {name}: localized within ({AIM_THRESHOLD[0]:g} m, "
+                                  f"{AIM_THRESHOLD[1]:g}°), wrong, or without a pose (lines: true to "
+                                  "estimated position)."))
     else:
         parts.append(h.note("The query set has no poses.csv: only estimates and timings are reported."))
     missing = [n for n in figs if figs[n] is empty[n]]  # not drawn: still embedded, as a note
     if missing:
         parts.append(h.row(*(h.figure(figs[n], n, "Not available for this run.") for n in missing)))
     online = loc.get("online", {})
-    if online:
-        rows = [[s, h.percent(o["descriptors_searched_ratio"]), h.percent(o["matches_ratio"]),
-                 h.percent(o["time_ratio"]), h.percent(o["success_kidnapped"]), h.percent(o["success_online"])]
-                for s, o in sorted(online.items(), key=lambda kv: parse_setting(kv[0]))]
-        parts.append(h.table(["setting", "descriptors searched (on-line / kidnapped)", "matches", "time",
-                              "success kidnapped", "success on-line"], rows,
-                             caption="On-line mode against the kidnapped robot"))
+    rows = [[s, key.replace("_", " "), h.percent(o["descriptors_searched_ratio"]),
+             h.percent(o["bytes_touched_ratio"]), h.percent(o["cpu_ratio"]), h.percent(o["success_kidnapped"]),
+             h.percent(o["success_online"])]
+            for s, entry in sorted(online.items(), key=lambda kv: (parse_setting(kv[0]), kv[0]))
+            for key, o in entry.items()]
+    if rows:
+        parts.append(h.table(["setting", "on-line run against", "descriptors searched", "bytes touched", "CPU",
+                              "success (reference)", "success (on-line)"], rows,
+                             caption="On-line cost: totals over all queries, as a share of the reference run"))
     return h.Section("localization", "Localization", "".join(parts)), figs

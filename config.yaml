@@ -239,6 +239,15 @@ regions:
                               # new poses, which bounds no hole (decomposition/holes.py)
   seed: 0                     # seed of the algorithms' random tie-breaking
   phi: 0.85                   # fraction parameter of Algorithm C
+  views:                      # view-level settings <algorithm>_k<k>_e<eps>_views: the nodes are the
+                              # database images (pose x heading), joined by a translation at one
+                              # heading or a turn to the next heading; every view of a region sees
+                              # its k features. delta (then in views), holes, seed, phi as above
+    algorithms: [B.2, SC+LS]
+    k: [4, 6]
+    eps: [0]                  # hops in the view graph (translations and turns). eps >= 1 needs
+                              # features seen from adjacent headings: none on room (60 deg field of
+                              # view, headings 90 deg apart), where eps 1 leaves no view k-coverable
 
 # --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
 # Mixture distributions are lists of components {p: weight, uniform: [low, high]} or

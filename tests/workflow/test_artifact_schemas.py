@@ -18,7 +18,7 @@ from landmarkdb.landmarks import LANDMARKS_SCHEMA, OBSERVATIONS_SCHEMA
 from landmarkdb.localize.points import POINTS_SCHEMA
 from landmarkdb.localize.tables import ESTIMATES_SCHEMA
 from landmarkdb.poses.tables import PAIRS_SCHEMA, POSES_SCHEMA
-from landmarkdb.regions import REGIONS_SCHEMA
+from landmarkdb.regions import REGIONS_SCHEMA, VIEW_REGIONS_SCHEMA
 from landmarkdb.render.capture import CAMERAS_SCHEMA
 from landmarkdb.tracking.tables import TRACK_SCHEMA
 
@@ -37,6 +37,7 @@ ARTIFACTS = [  # (path pattern under data/<dataset>/, schema); the first match a
     ("gt/cameras.parquet", CAMERAS_SCHEMA),
     ("queries/gt/cameras.parquet", CAMERAS_SCHEMA),
     ("trajectories/*/gt/cameras.parquet", CAMERAS_SCHEMA),
+    ("regions/*_views.parquet", VIEW_REGIONS_SCHEMA),
     ("regions/*.parquet", REGIONS_SCHEMA),
     ("landmarks/*.parquet", LANDMARKS_SCHEMA),
     ("points.parquet", POINTS_SCHEMA),

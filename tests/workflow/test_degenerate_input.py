@@ -66,8 +66,13 @@ def metrics(root: Path, dataset: str) -> dict:
 
 
 def decomposition(m: dict, k: int) -> dict:
-    (entry,) = [e for e in m["decomposition"] if e["k"] == k]
+    (entry,) = [e for e in pose_settings(m) if e["k"] == k]
     return entry
+
+
+def pose_settings(m: dict) -> list[dict]:
+    """The decomposition entries of the pose-level settings (regions.views adds view-level ones)."""
+    return [e for e in m["decomposition"] if e["nodes"] == "poses"]
 
 
 @pytest.mark.slow
@@ -129,7 +134,7 @@ def test_single_pose_dataset_runs_and_says_no_region_can_be_formed(run):
     assert m["filtering"]["classes_after"] > 0
     # the one pose sees k = 4 features, but a region must cover more than delta = 3 new poses
     assert decomposition(m, 4)["regions"] == 0 and decomposition(m, 4)["holes"] == 1
-    assert all(e["regions"] == 0 for e in m["decomposition"])
+    assert all(e["regions"] == 0 for e in pose_settings(m))
     html = (run / "reports" / "single" / "index.html").read_text()
     assert "No region could be formed in any setting" in html
     assert "k-coverable, but no candidate region covers more than delta = 3 new poses" in html

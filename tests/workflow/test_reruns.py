@@ -124,9 +124,10 @@ def wait_for(root: Path, pattern: str, proc: subprocess.Popen, timeout: float = 
         time.sleep(0.1)
 
 
-def settings(cfg: dict) -> int:
-    """Number of decomposition settings (algorithm x k x eps) of a config."""
-    r = cfg["regions"]
+def settings(cfg: dict, grid: str = "poses") -> int:
+    """Number of decomposition settings (algorithm x k x eps) of a config: pose-level, or
+    view-level (regions.views) with ``grid`` "views"."""
+    r = cfg["regions"] if grid == "poses" else cfg["regions"]["views"]
     return len(r["algorithms"]) * len(r["k"]) * len(r["eps"])
 
 
@@ -268,11 +269,12 @@ def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cf
     downstream = planned(root, *change, *TINY)
     # the decompositions (the grid's, plus any a tracking database names), what is made from them
     # (landmark and tracking databases, localization), metrics and report; nothing upstream
-    assert set(downstream) <= {"filter_visibility", "decompose", "landmarks", "localize_setting",
-                               "localize_metrics", "tracking_database", "tracking_metrics",
-                               "metrics", "report_html", "all"}, downstream
+    assert set(downstream) <= {"filter_visibility", "decompose", "decompose_views", "landmarks",
+                               "localize_setting", "localize_metrics", "tracking_database",
+                               "tracking_metrics", "metrics", "report_html", "all"}, downstream
     assert downstream["filter_visibility"] == 1
-    assert downstream["decompose"] == downstream["landmarks"] >= n
+    assert downstream["decompose_views"] == settings(cfg, "views")
+    assert downstream["decompose"] + downstream["decompose_views"] == downstream["landmarks"] >= n
 
     r = cfg["regions"]
     setting = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
@@ -310,9 +312,10 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     # the decompositions (those of the regions grid, plus any a tracking database names) and what
     # is made from them: landmark and tracking databases, localization, metrics, report
     plan = planned(root, *regions_seed, *TINY)
-    assert set(plan) <= {"decompose", "landmarks", "localize_setting", "localize_metrics",
+    assert set(plan) <= {"decompose", "decompose_views", "landmarks", "localize_setting", "localize_metrics",
                          "tracking_database", "tracking_metrics", *after_report}, plan
-    assert plan["decompose"] >= n and plan["landmarks"] >= n and plan["metrics"] == 1
+    assert plan["decompose"] >= n and plan["decompose_views"] == settings(cfg, "views")
+    assert plan["landmarks"] >= n and plan["metrics"] == 1
     seed = cfg["poses"]["seed"] + 1
     poses_seed = ("--configfile", overlay(tmp_path / "ps.yaml", {"poses": {"seed": seed}}))
     plan = planned(root, *poses_seed, *TINY)
@@ -323,7 +326,7 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     fitting = {"poses_colmap_database": 1, "poses_ours": 1, "poses_refine": 1,
                "poses_colmap_map": None, "poses_colmap_merge": 2, "poses_gather": 1}
     assert {r: plan.get(r) for r in fitting} == fitting
-    assert plan["landmarks"] >= n and "decompose" not in plan  # the decompositions need no poses
+    assert plan["landmarks"] >= n and not {"decompose", "decompose_views"} & set(plan)  # the decompositions need no poses
     assert not set(plan) & {"render_dataset", "features_chunk", "classes_match", "poses_pairs",
                             "filter_visibility", "render_queries", "query_features"}, plan
     before = sha256s(root)

@@ -71,10 +71,13 @@ def test_metrics_and_regions_of_tiny_run(tiny_run):
 
     metrics = json.loads((tiny_run / "reports" / "room-tiny" / "metrics.json").read_text())
     assert metrics["filtering"]["classes_after"] == 0
-    settings = {(e["algorithm"], e["k"], e["eps"]) for e in metrics["decomposition"]}
-    r = config["regions"]
-    assert settings == {(a, k, e) for a in r["algorithms"] for k in r["k"] for e in r["eps"]}
+    r, v = config["regions"], config["regions"]["views"]
+    for nodes, grid in (("poses", r), ("views", v)):
+        settings = [(e["algorithm"], e["k"], e["eps"]) for e in metrics["decomposition"] if e["nodes"] == nodes]
+        assert sorted(settings) == sorted((a, k, e) for a in grid["algorithms"] for k in grid["k"] for e in grid["eps"])
     assert all(e["regions"] == 0 for e in metrics["decomposition"])
     some = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
-    assert pq.read_table(tiny_run / "data" / "room-tiny" / "regions" / f"{some}.parquet").num_rows == 0
-    assert metrics["landmarks"][some]["features"] == 0
+    views = f"{v['algorithms'][0]}_k{v['k'][0]}_e{v['eps'][0]}_views"
+    for name in (some, views):
+        assert pq.read_table(tiny_run / "data" / "room-tiny" / "regions" / f"{name}.parquet").num_rows == 0
+        assert metrics["landmarks"][name]["features"] == 0

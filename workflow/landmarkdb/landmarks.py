@@ -2,7 +2,8 @@
 
 For every region: the k landmark classes, each with one representative descriptor (the member
 descriptor closest to the class mean: a real SIFT vector, robust to outliers), and two model views
-— the two images of the region in which all k features are visible whose poses are farthest apart
+— the two images of the region (of its poses, or its own images for a view-level setting) in
+which all k features are visible whose poses are farthest apart
 (SPEC U12 leaves "extremes" open; farthest apart gives the widest baseline for localisation). A
 region without two such images falls back to the images that see most of its k features. Each
 view row holds the features' pixel positions in that image (null where it does not see one) and
@@ -107,7 +108,10 @@ def landmark_database(regions: pa.Table, classes: pa.Table, features: pa.Table, 
 
 def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, float]],
           fitted: pa.Table) -> pa.Table:
-    """The landmark database of one decomposition (rows: region x view x feature)."""
+    """The landmark database of one decomposition (rows: region x view x feature). A regions
+    table with an ``image`` column (a view-level setting) gives each region's images, whose
+    model views are chosen among them; else its ``pose`` column gives the region's poses, all of
+    whose images are candidates."""
     obs_class = np.asarray(obs.column("class"))
     obs_image = obs.column("image").to_numpy(zero_copy_only=False)
     obs_pose = np.asarray(obs.column("pose"))
@@ -120,15 +124,17 @@ def build(regions: pa.Table, obs: pa.Table, pose_xy: dict[int, tuple[float, floa
                      if "unregistered_reason" in fitted.column_names else [None] * len(fitted_ok))
 
     reg_id = np.asarray(regions.column("region"))
-    reg_pose = np.asarray(regions.column("pose"))
+    by_image = "image" in regions.column_names  # a view-level setting: its regions are images
+    reg_node = (regions.column("image").to_numpy(zero_copy_only=False) if by_image
+                else np.asarray(regions.column("pose")))
+    obs_node = obs_image if by_image else obs_pose
     reg_feats = regions.column("features").to_pylist()
     rows: dict[str, list] = {name: [] for name in LANDMARKS_SCHEMA.names}
     rep_cache: dict[int, np.ndarray] = {}
     for r in np.unique(reg_id):
         at = reg_id == r
         feats = np.array(reg_feats[int(np.flatnonzero(at)[0])], dtype=np.int64)
-        poses = reg_pose[at]
-        sel = np.isin(obs_class, feats) & np.isin(obs_pose, poses)
+        sel = np.isin(obs_class, feats) & np.isin(obs_node, reg_node[at])
         images, inverse = np.unique(obs_image[sel], return_inverse=True)
         if len(images) == 0:
             continue

@@ -70,11 +70,18 @@ REGION_SETTINGS = [
     for e in config["regions"]["eps"]
 ]
 
+VIEWS = config["regions"]["views"]
+VIEW_SETTINGS = [  # view-level settings (rule decompose_views): the nodes are the database images
+    f"{a}_k{k}_e{e}_views" for a in VIEWS["algorithms"] for k in VIEWS["k"] for e in VIEWS["eps"]
+]
+
 
 def region_outputs(dataset):
-    """Decompositions and landmark databases of every configured setting."""
+    """Decompositions and landmark databases of every configured setting, pose- and view-level."""
     return [
-        f"data/{dataset}/{kind}/{s}.parquet" for kind in ("regions", "landmarks") for s in REGION_SETTINGS
+        f"data/{dataset}/{kind}/{s}.parquet"
+        for kind in ("regions", "landmarks")
+        for s in REGION_SETTINGS + VIEW_SETTINGS
     ]
 
 
@@ -83,7 +90,7 @@ def metric_fragments(dataset):
     names = ["classes", "poses", "filtering"]
     if is_preset(dataset):
         names.insert(1, "classes_truth")
-    names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS]
+    names += [f"{kind}/{s}" for kind in ("regions", "landmarks") for s in REGION_SETTINGS + VIEW_SETTINGS]
     return (
         [f"data/{dataset}/metrics/{name}.json" for name in names]
         + localize_metric_fragments(dataset)

@@ -1,5 +1,8 @@
 # Stage "regions": region decomposition of the filtered visibility, one job per setting
 # (algorithm x k x eps, named in the file), and the landmark database of every setting.
+# Pose-level settings are <algorithm>_k<k>_e<eps>, view-level ones (regions.views: the nodes are
+# the database images) <algorithm>_k<k>_e<eps>_views; no algorithm name holds "_", so the two
+# output patterns can never match one file.
 
 
 rule decompose:
@@ -27,6 +30,34 @@ rule decompose:
         "data/{dataset}/benchmarks/regions/{algorithm}_k{k}_e{eps}.tsv"
     script:
         "../scripts/regions.py"
+
+
+rule decompose_views:
+    input:
+        visibility="data/{dataset}/visibility_filtered.parquet",
+        classes="data/{dataset}/classes.parquet",
+        poses="data/{dataset}/poses.csv",
+    output:
+        regions="data/{dataset}/regions/{algorithm}_k{k}_e{eps}_views.parquet",
+        metrics="data/{dataset}/metrics/regions/{algorithm}_k{k}_e{eps}_views.json",
+    wildcard_constraints:
+        algorithm=r"[A-Za-z0-9.+\-]+",
+        k=r"\d+",
+        eps=r"\d+",
+    params:
+        delta=config["regions"]["delta"],
+        holes=config["regions"]["holes"],
+        seed=config["regions"]["seed"],
+        phi=config["regions"]["phi"],
+        connectivity=config["pose_graph"]["connectivity"],
+        snap=pose_snap,
+        graph=pose_graph_param,
+    log:
+        "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}_views.log",
+    benchmark:
+        "data/{dataset}/benchmarks/regions/{algorithm}_k{k}_e{eps}_views.tsv"
+    script:
+        "../scripts/regions_views.py"
 
 
 rule landmarks:

@@ -188,7 +188,7 @@ properties:
   regions:
     type: object
     additionalProperties: false
-    required: [algorithms, k, eps, delta, holes, seed, phi]
+    required: [algorithms, k, eps, delta, holes, seed, phi, views]
     properties:
       algorithms:  # the names of landmarkdb.decomposition.ALGORITHMS
         type: array
@@ -201,6 +201,14 @@ properties:
       holes: {enum: [bounded, thesis]}  # landmarkdb.decomposition.HOLE_MODES
       seed: {type: integer, minimum: 0}
       phi: {type: number, exclusiveMinimum: 0, maximum: 1}
+      views:  # view-level settings: the same grid as above, over the views (database images)
+        type: object
+        additionalProperties: false
+        required: [algorithms, k, eps]
+        properties:
+          algorithms: {type: array, minItems: 1, uniqueItems: true, items: {enum: [A.1, A.2, A.3, B.1, B.2, C, SC+LS]}}
+          k: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1}}
+          eps: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0}}
   pose_graph:
     type: object
     additionalProperties: false

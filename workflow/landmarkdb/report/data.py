@@ -15,7 +15,8 @@ from ..dataset import unique_poses
 from ..pose_graph import PositionGraph, pose_adjacency
 from .maps import PoseGrid
 
-_SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)$")
+_SETTING = re.compile(r"^(?P<algorithm>.+)_k(?P<k>\d+)_e(?P<eps>\d+)(?P<views>_views)?$")
+VIEWS_SUFFIX = "_views"  # a view-level setting's name: its nodes are the database images
 _JOB_NUMBER = re.compile(r"[_/]\d+$")  # chunk_3, match_0, rect-type1/0
 STAGE_ORDER = ("render", "features", "classes", "poses", "filter", "regions", "landmarks",
                "worlds", "decompose", "optimum")  # the last three: the simulator's
@@ -85,11 +86,16 @@ def keypoints_per_image(poses: pa.Table, features: pa.Table) -> np.ndarray:
 
 
 def parse_setting(name: str) -> tuple[str, int, int]:
-    """(algorithm, k, eps) of a setting name such as ``B.2_k4_e1``."""
+    """(algorithm, k, eps) of a setting name such as ``B.2_k4_e1`` (or view-level ``B.2_k4_e1_views``)."""
     m = _SETTING.match(name)
     if not m:
-        raise ValueError(f"not a region setting name (<algorithm>_k<k>_e<eps>): {name!r}")
+        raise ValueError(f"not a region setting name (<algorithm>_k<k>_e<eps>[_views]): {name!r}")
     return m["algorithm"], int(m["k"]), int(m["eps"])
+
+
+def is_view_setting(name: str) -> bool:
+    """A view-level setting (regions.views): its regions are sets of database images."""
+    return name.endswith(VIEWS_SUFFIX)
 
 
 def region_poses(table: pa.Table) -> list[np.ndarray]:
@@ -123,8 +129,8 @@ def stage_times(benchmarks: Mapping[str, float]) -> list[TimeGroup]:
         parts = path.removesuffix(".tsv").split("/")
         stage = parts[0]
         job = _JOB_NUMBER.sub("", "/".join(parts[1:])) if len(parts) > 1 else parts[0]
-        if stage in _PER_SETTING:
-            job = _PER_SETTING[stage]  # one file per setting; the settings are listed with the regions
+        if stage in _PER_SETTING:  # one file per setting; the settings are listed with the regions
+            job = _PER_SETTING[stage] + (" views" if stage == "regions" and is_view_setting(job) else "")
         groups.setdefault((stage, job), []).append(float(seconds))
     rank = {s: n for n, s in enumerate(STAGE_ORDER)}
     keys = sorted(groups, key=lambda k: (rank.get(k[0], len(rank)), k[0], k[1]))

@@ -19,7 +19,7 @@ from ..thesis import LAB_REGIONS as THESIS_REGIONS
 from ..regions import visibility_world
 from . import figures as fg
 from . import html as h
-from .data import ReportData, keypoints_per_image, parse_setting, region_poses, stage_times
+from .data import VIEWS_SUFFIX, ReportData, keypoints_per_image, parse_setting, region_poses, stage_times
 from .maps import decomposition_map, visibility_thumbnails
 
 Figures = dict[str, bytes]
@@ -355,11 +355,36 @@ def filtering_section(data: ReportData) -> tuple[h.Section, Figures]:
     return h.Section("filtering", "Filtering", "".join(parts)), figs
 
 
-def _decomposition_entries(data: ReportData) -> dict[str, dict]:
+def _decomposition_entries(data: ReportData, nodes: str = "poses") -> dict[str, dict]:
+    """The metrics.json decomposition entries whose nodes are ``nodes`` (poses or views), by
+    setting name."""
     out = {}
     for e in data.metrics.get("decomposition", []):
-        out[f"{e['algorithm']}_k{e['k']}_e{e['eps']}"] = e
+        if e.get("nodes", "poses") == nodes:
+            suffix = VIEWS_SUFFIX if nodes == "views" else ""
+            out[f"{e['algorithm']}_k{e['k']}_e{e['eps']}{suffix}"] = e
     return out
+
+
+def _view_settings_block(data: ReportData) -> str:
+    """The table of the view-level settings (no maps: a region of views is not a set of cells)."""
+    entries = _decomposition_entries(data, "views")
+    if not entries:
+        return ""
+    rows = []
+    for s, e in sorted(entries.items(), key=lambda kv: (parse_setting(kv[0]), kv[0])):
+        rows.append([s, e["algorithm"], e["k"], e["eps"], e.get("delta"), e.get("regions"),
+                     e.get("mean_region_poses"), e.get("features_used"), e.get("coverage"), e.get("holes"),
+                     e.get("largest_hole"), data.benchmarks.get(f"regions/{s}.tsv")])
+    return (h.heading("View-level settings")
+            + h.paragraph("View-level settings (regions.views) decompose the database images instead of "
+                          "the poses: two views are neighbours when the robot gets from one to the other "
+                          "by one grid step at the same heading or by turning in place to the next "
+                          "heading, and every view of a region sees the region's k features, as a "
+                          "single query image must. Counts (views per region, holes, delta) are in views.")
+            + h.table(["setting", "algorithm", "k", "eps", "delta (views)", "regions", "mean views per region",
+                       "features used", "coverage", "holes", "largest hole (views)", "seconds"], rows,
+                      caption="View-level regions per setting"))
 
 
 def _filtered_away(data: ReportData) -> str | None:
@@ -438,7 +463,7 @@ def regions_section(data: ReportData) -> tuple[h.Section, Figures]:
             parts.append(h.note(
                 f"No region can be formed in any setting: {filtered_away}." if filtered_away
                 else "No region could be formed in any setting; each setting below says why."))
-    return h.Section("regions", "Region decomposition", "".join(parts + maps)), figs
+    return h.Section("regions", "Region decomposition", "".join(parts + [_view_settings_block(data)] + maps)), figs
 
 
 def landmarks_section(data: ReportData) -> tuple[h.Section, Figures]:
@@ -450,7 +475,8 @@ def landmarks_section(data: ReportData) -> tuple[h.Section, Figures]:
              h.percent(e.get("byte_ratio"))]
             for s, e in sorted(lm.items(), key=lambda kv: (parse_setting(kv[0]), kv[0]))]
     body = (h.paragraph("A landmark database stores, per region, its k landmark features with two model "
-                        "views; the full feature set is every keypoint of features.parquet.")
+                        "views; the full feature set is every keypoint of features.parquet. Settings "
+                        "ending in _views are view-level (their regions are sets of images).")
             + h.table(["setting", "regions", "landmark features", "database (KiB)", "all keypoints",
                        "features.parquet (MiB)", "features kept", "size ratio"], rows,
                       caption="Landmark database versus the full feature set"))

@@ -71,7 +71,8 @@ REGION_SETTINGS = [
 ]
 
 VIEWS = config["regions"]["views"]
-VIEW_SETTINGS = [  # view-level settings (rule decompose_views): the nodes are the database images
+# view-level settings, decomposed by decompose_views: the nodes are the database images
+VIEW_SETTINGS = [
     f"{a}_k{k}_e{e}_views" for a in VIEWS["algorithms"] for k in VIEWS["k"] for e in VIEWS["eps"]
 ]
 

@@ -272,6 +272,15 @@ regions:
                               # new poses, which bounds no hole (decomposition/holes.py)
   seed: 0                     # seed of the algorithms' random tie-breaking
   phi: 0.85                   # fraction parameter of Algorithm C
+  views:                      # view-level settings <algorithm>_k<k>_e<eps>_views: the nodes are the
+                              # database images (pose x heading), joined by a translation at one
+                              # heading or a turn to the next heading; every view of a region sees
+                              # its k features. delta (then in views), holes, seed, phi as above
+    algorithms: [B.2, SC+LS]
+    k: [4, 6]
+    eps: [0]                  # hops in the view graph (translations and turns). eps >= 1 needs
+                              # features seen from adjacent headings: none on room (60 deg field of
+                              # view, headings 90 deg apart), where eps 1 leaves no view k-coverable
 
 # --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
 # Mixture distributions are lists of components {p: weight, uniform: [low, high]} or
@@ -439,7 +448,7 @@ localize:
     max_size_ratio: 1.5       # largest ratio of two kept members' metric keypoint sizes
     min_members: 2            # fewest kept members of a triangulated class
     min_triangulation_deg: 1.0  # the kept rays must span at least this angle (deg; else no depth)
-  settings: [B.2_k6_e1, B.2_k10_e1, SC+LS_k6_e1, SC+LS_k10_e1, B.2_k4_e1_views, SC+LS_k4_e1_views]
+  settings: [B.2_k6_e1, B.2_k10_e1, SC+LS_k6_e1, SC+LS_k10_e1, B.2_k4_e0_views, SC+LS_k4_e0_views]
                               # region settings localized (all, or a list of names <algorithm>_k<k>_e<eps>
                               # of the regions grid, <algorithm>_k<k>_e<eps>_views of the view-level grid;
                               # names not in the grids are skipped): each costs one job of 8 x (number of

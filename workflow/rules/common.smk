@@ -218,6 +218,13 @@ LOC = config["localize"]
 LOCALIZER = {
     k: LOC[k] for k in ("descriptors", "seed", "ilp_node_limit", "localizer")
 }  # what shapes an estimate
+def dataset_queries(wildcards):
+    """The query section with only this dataset's counts: adding another preset must not
+    re-render this dataset's queries."""
+    q = LOC["queries"]
+    return {**q, "counts": {wildcards.dataset: q["counts"][wildcards.dataset]}}
+
+
 SETTING_METHODS = (  # the per-query tables of one localize_setting job (landmarkdb.localize.runs)
     "regions", "online", "flat", "kcover", "random", "ilp", "kcover-online", "full-online",
 )
@@ -302,6 +309,13 @@ def localize_report_inputs(dataset):
 # Stage "tracking" (rules/tracking.smk): its parameters, outputs and inputs.
 
 TRK = config["tracking"]
+
+
+def dataset_tracking(wildcards):
+    """The tracking section with only this dataset's trajectories: adding another preset's
+    trajectories must not rerun this dataset's jobs."""
+    own = TRK["trajectories"].get(wildcards.dataset)
+    return {**TRK, "trajectories": {wildcards.dataset: own} if own is not None else {}}
 TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
 TRACK_CAMERAS = ["rig", "forward"]
 

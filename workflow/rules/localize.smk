@@ -14,7 +14,7 @@ rule render_queries:
         dataset="|".join(re.escape(p) for p in PRESETS) or "^$",
     params:
         preset=lambda w: PRESETS[w.dataset],
-        queries=LOC["queries"],
+        queries=dataset_queries,
     threads: workflow.cores
     log:
         "data/{dataset}/logs/localize/render_queries.log",

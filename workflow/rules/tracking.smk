@@ -22,7 +22,7 @@ rule render_trajectory:
         dataset="|".join(re.escape(p) for p in PRESETS) or "^$",
     params:
         preset=lambda w: PRESETS[w.dataset],
-        tracking=TRK,
+        tracking=dataset_tracking,
         frames=lambda w: TRK["trajectories"][w.dataset]["frames"][w.trajectory],
     threads: workflow.cores
     log:
@@ -64,7 +64,7 @@ rule tracking_database:
             for c in TRACK_CAMERAS
         },
     params:
-        tracking=TRK,
+        tracking=dataset_tracking,
         localize=LOC,
         folder=lambda w: f"data/{w.dataset}/trajectories/{w.trajectory}",
         floor_preset=lambda w: PRESETS.get(w.dataset),
@@ -84,7 +84,7 @@ rule tracking_odometry:
         "data/{dataset}/tracking/odometry_{trajectory}.parquet",
         "data/{dataset}/tracking/odometry_{trajectory}.seconds.json",
     params:
-        tracking=TRK,
+        tracking=dataset_tracking,
         folder=lambda w: f"data/{w.dataset}/trajectories/{w.trajectory}",
     log:
         "data/{dataset}/logs/tracking/odometry_{trajectory}.log",
@@ -99,7 +99,7 @@ rule tracking_metrics:
     output:
         metrics="data/{dataset}/metrics/tracking.json",
     params:
-        tracking=TRK,
+        tracking=dataset_tracking,
     log:
         "data/{dataset}/logs/tracking/metrics.log",
     script:

@@ -24,7 +24,7 @@ def main(snakemake):
         col["cpu_seconds"] = np.asarray(read_seconds(path, table.num_rows, "cpu_seconds"))
         tables[name], databases[name] = col, read_provenance(path)["database"]
     fragment = localization_metrics(tables, databases, queries)
-    log.info("aim: %s", fragment["aim"])
+    log.info("aims: %s", fragment["aims"])
     write_text(snakemake.output.metrics,
                json.dumps({"localization": fragment}, indent=1, sort_keys=True, allow_nan=False) + "\n")
 

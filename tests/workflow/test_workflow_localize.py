@@ -21,15 +21,17 @@ from landmarkdb.localize.points import POINTS_SCHEMA
 from landmarkdb.localize.queries import read_queries
 from landmarkdb.localize.tables import ESTIMATES_SCHEMA
 
-SETTING = "B.2_k4_e0"
+SETTING, VIEWS = "B.2_k4_e0", "B.2_k4_e0_views"
 OVERLAY = {
     "features": {"chunks": 1},
     "classes": {"blocks": 1},
     "filter": {"min_poses": 1, "block": 1, "trim_min_neighbours": 0},
-    "regions": {"algorithms": ["B.2"], "k": [4], "eps": [0]},
-    "localize": {"queries": {"counts": {"room-tiny": {"poses": 4, "single": 3}}}, "settings": [SETTING]},
+    "regions": {"algorithms": ["B.2"], "k": [4], "eps": [0],
+                "views": {"algorithms": ["B.2"], "k": [4], "eps": [0]}},
+    "localize": {"queries": {"counts": {"room-tiny": {"poses": 4, "single": 3}}}, "settings": [SETTING, VIEWS]},
 }
-METHODS = ["full", "nearest"] + [f"{m}_{SETTING}" for m in ("regions", "online", "kcover", "random", "ilp")]
+SETTING_METHODS = ("regions", "online", "flat", "kcover", "random", "ilp", "kcover-online", "full-online")
+METHODS = ["full", "nearest"] + [f"{m}_{s}" for s in (SETTING, VIEWS) for m in SETTING_METHODS]
 
 
 @pytest.fixture(scope="module")
@@ -78,11 +80,18 @@ def test_every_method_localizes_every_query(run):
         x = np.asarray(table.column("x"))
         assert np.isnan(x[~ok]).all() and np.isfinite(x[ok]).all()  # a failure has no pose
         db = read_provenance(path)["database"]
-        assert db["landmarks"] >= 0 and db["bytes"] >= 0
+        assert db["landmarks"] > 0 and db["bytes"] > 0, method  # the relaxed filter keeps regions
+        searched = np.asarray(table.column("descriptors_searched"))
+        assert (searched > 0).all() and (np.asarray(table.column("bytes_touched")) > 0).all()
         seconds = read_seconds(path, n)  # the timings live beside the table, not in it
-        assert all(s > 0 for s in seconds)
-    sizes = {m: read_provenance(run / "localization" / f"{m}.parquet")["database"]["landmarks"] for m in METHODS}
-    assert sizes[f"kcover_{SETTING}"] == sizes[f"random_{SETTING}"] == sizes[f"ilp_{SETTING}"] == sizes[f"regions_{SETTING}"]
+        assert all(s > 0 for s in seconds) and all(s > 0 for s in read_seconds(path, n, "cpu_seconds"))
+    for s in (SETTING, VIEWS):
+        sizes = {m: read_provenance(run / "localization" / f"{m}_{s}.parquet")["database"]["landmarks"]
+                 for m in ("regions", "flat", "kcover", "random", "ilp", "kcover-online")}
+        assert len(set(sizes.values())) == 1, sizes  # every baseline has the region database's size
+    full = pq.read_table(run / "localization" / "full.parquet")
+    assert (np.asarray(full.column("descriptors_searched")) == read_provenance(
+        run / "localization" / "full.parquet")["database"]["descriptors"]).all()
     nearest = pq.read_table(run / "localization" / "nearest.parquet")
     assert np.asarray(nearest.column("success")).all()
 
@@ -92,7 +101,10 @@ def test_metrics_fragment(run):
     loc = json.loads((run / "metrics" / "localization.json").read_text())["localization"]
     assert set(loc["methods"]) == set(METHODS)
     full = loc["methods"]["full"]["rig"]
-    assert full["queries"] == 4 and 0 <= full["recall_0.5m_5deg"] <= full["recall_5m_10deg"] <= 1
-    assert full["recall_5m_10deg"] > 0  # the full database finds some rig query
-    assert loc["aim"]["rig"]["best"] == f"regions_{SETTING}"
-    assert SETTING in loc["online"]
+    assert full["queries"] == 4 and full["recall_0.25m_2deg"] <= full["recall_0.5m_5deg"] <= full["recall_5m_10deg"]
+    assert full["recall_0.25m_2deg"] >= 0.5  # rendered rig queries in a 12-pose room: most are found
+    assert loc["aims"]["region_localizer"]["setting"] == SETTING
+    assert loc["aims"]["single_views"]["setting"] == VIEWS
+    for s in (SETTING, VIEWS):
+        assert set(loc["paired"][s]["rig"]) == {"regions_vs_kcover", "flat_vs_kcover", "online_vs_kcover-online"}
+        assert loc["online"][s]["vs_full"]["descriptors_searched_ratio"] < 1  # the region search is smaller

@@ -472,10 +472,15 @@ localize:
     max_error_px: 6.0         # RANSAC and scoring inlier threshold on the reprojection error (px)
     min_inliers: 8            # every database: a pose needs this many inliers among all the query's matches
     min_votes: 2              # region localizer: a region with fewer matched landmarks is no candidate
-    pnp_min_matches: 12       # fewer matches: the planar solver even with solver pnp
+    pnp_min_matches: 6        # fewer matches: the planar solver even with solver pnp (chosen on room:
+                              # at 6 instead of 12 single images localized as often, the region
+                              # localizer's at a third of the CPU; the planar RANSAC is Python)
     ransac_trials: 50         # planar RANSAC's maximum trials (2-point samples: 99 % at 30 % inliers)
     max_candidates: 5         # region localizer: candidates solved, in order of votes then neighbourhood
                               # support, plus every region tied with the last
+    stop_inlier_share: 0.6    # region localizer: no further hypothesis once a pose explains this share
+                              # of the query's matches (chosen on room, where the median pose within
+                              # (0.25 m, 2 deg) of the flat localizers explains 60-74 % of them)
     exact_match_max: 5000     # databases up to this many descriptors: exact 2-NN, else FLANN kd-trees
     flann_checks: 64          # FLANN leaves visited per query descriptor
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import yaml
-from localize_scenes import CAMERA, HEIGHT, database, descriptors, query, yaw_error
+from localize_scenes import CAMERA, HEIGHT, database, descriptors, project, query, yaw_error
 
 from landmarkdb.localize import (ImagePoses, LandmarkDatabase, LocalizeParams, Prior, Query, Seen,
                                  localize_full, localize_regions, make_regions, nearest_pose)
@@ -74,20 +74,43 @@ def test_region_rig_query_with_either_solver(solver):
     assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.1 and yaw_error(est.yaw_deg, 40.0) < 1.0
 
 
-def test_every_hypothesis_is_scored_on_all_matches():
-    """A region whose landmarks sit at wrong 3-D positions wins the vote (its descriptors match
-    best) but not the pose: the pose that explains the other walls' matches does, and its
-    inliers are counted over every region's matches, not its own k."""
+def _wall_regions(rng, k: int = 10) -> LandmarkDatabase:
+    """One region of k landmarks per wall (east, north, west, south), none overlapping another."""
+    xyz = np.concatenate([_wall(w, k, rng) for w in ("east", "north", "west", "south")])
+    rows = tuple(np.arange(r * k, (r + 1) * k) for r in range(4))
+    regions = make_regions(rows, np.full(4, k), tuple(np.array([r]) for r in range(4)), np.arange(4), NODE_XY[:4])
+    n = len(xyz)
+    return LandmarkDatabase("walls", np.arange(n, dtype=np.int64), xyz, descriptors(n, rng),
+                            np.arange(n, dtype=np.int64), regions)
+
+
+def test_a_hypothesis_is_scored_on_every_match_and_a_good_one_stops_the_search():
     rng = np.random.default_rng(11)
-    db = _region_db(rng)
+    db = _wall_regions(rng)
     q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng, noise_px=1.0)
-    xyz = db.xyz.copy()
-    xyz[db.regions.points[0]] += rng.uniform(-1.5, 1.5, (K, 3)) * [0, 1, 1]  # east wall, scrambled
-    bad = replace(db, xyz=xyz)
-    est = localize_regions(bad, q, CAMERA, HEIGHT, PARAMS, np.random.default_rng(0))
-    assert est.success and est.candidates >= 2
+    params = replace(PARAMS, max_candidates=1)
+    est = localize_regions(db, q, CAMERA, HEIGHT, params, np.random.default_rng(0))
+    assert est.success and est.candidates == 1  # the first region's pose explains most matches
+    assert est.n_inliers > 10  # inliers over every wall's matches, not the region's own k
     assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.05 and yaw_error(est.yaw_deg, 40.0) < 0.5
-    assert est.n_inliers > K  # inliers over every region's matches, not one region's k
+
+
+def test_a_region_voted_first_with_wrong_geometry_loses_to_the_pose_of_all_matches():
+    rng = np.random.default_rng(12)
+    db = _wall_regions(rng)
+    q = query(db, (3.5, 2.5), 40.0, [0.0, 90.0, 180.0, 270.0], rng, noise_px=1.0)
+    params = replace(PARAMS, max_candidates=1)
+    seen = np.zeros(db.n_points, bool)
+    for o in (0.0, 90.0, 180.0, 270.0):
+        seen[project(db.xyz, np.array([3.5, 2.5, HEIGHT]), 40.0 + o)[1]] = True
+    first = candidate_regions(db, seen, params)
+    assert len(first) < 4  # the walls are not all seen alike: some region leads the vote
+    xyz = db.xyz.copy()
+    for r in first:  # the landmarks of the regions solved first sit at wrong 3-D positions
+        xyz[db.regions.points[r]] = rng.uniform([0, 0, 0], [8, 6, 2.6], (len(db.regions.points[r]), 3))
+    est = localize_regions(replace(db, xyz=xyz), q, CAMERA, HEIGHT, params, np.random.default_rng(0))
+    assert est.success and est.candidates == len(first) + 1  # then the fit on all matches
+    assert np.hypot(est.x - 3.5, est.y - 2.5) < 0.05 and yaw_error(est.yaw_deg, 40.0) < 0.5
 
 
 def test_candidates_tied_with_the_last_are_all_tried_never_cut_by_id():

@@ -73,12 +73,14 @@ def test_aims_are_judged_on_the_best_setting():
                  "flat_A_k6_e0": (90, 0.87), "online_A_k6_e0": (90, 0.88)})
     not_worse = {"a_only": 3, "b_only": 5, "p_value": 0.7}
     paired = {"A_k6_e0": {p: {"flat_vs_kcover": {"0.25m_2deg": not_worse}} for p in ("rig", "single")}}
-    online = {"A_k6_e0": {"vs_full": {"descriptors_searched_ratio": 0.05, "cpu_ratio": 0.3}}}
+    online = {"A_k6_e0": {"vs_full": {"rig": {"descriptors_searched_ratio": 0.05, "cpu_ratio": 0.1},
+                                      "single": {"descriptors_searched_ratio": 0.05, "cpu_ratio": 0.3}}}}
     a = aims(m, paired, online)
     assert a["selection"]["met"] and a["selection"]["setting"] == "A_k6_e0"
     assert a["region_localizer"]["met"]  # 0.88 >= 0.95 * 0.9 with 11x fewer landmarks
     assert a["region_localizer"]["recall_share_of_full"] == pytest.approx(0.88 / 0.9)
-    assert not a["online_cost"]["met"]  # descriptors 1/20, but CPU only 1/3.3
+    assert a["online_cost"]["met_by_protocol"] == {"rig": True, "single": False}  # single: CPU only 1/3.3
+    assert not a["online_cost"]["met"]
     worse = {"a_only": 0, "b_only": 12, "p_value": 0.0005}
     paired["A_k6_e0"]["single"]["flat_vs_kcover"]["0.25m_2deg"] = worse
     assert not aims(m, paired, online)["selection"]["met"]

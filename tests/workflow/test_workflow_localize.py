@@ -107,4 +107,4 @@ def test_metrics_fragment(run):
     assert loc["aims"]["single_views"]["setting"] == VIEWS
     for s in (SETTING, VIEWS):
         assert set(loc["paired"][s]["rig"]) == {"regions_vs_kcover", "flat_vs_kcover", "online_vs_kcover-online"}
-        assert loc["online"][s]["vs_full"]["descriptors_searched_ratio"] < 1  # the region search is smaller
+        assert loc["online"][s]["vs_full"]["all"]["descriptors_searched_ratio"] < 1  # the region search is smaller

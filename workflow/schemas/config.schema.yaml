@@ -371,7 +371,7 @@ properties:
         type: object
         additionalProperties: false
         required: [ratio, solver, max_error_px, min_inliers, min_votes, pnp_min_matches,
-                   ransac_trials, max_candidates, exact_match_max, flann_checks]
+                   ransac_trials, max_candidates, stop_inlier_share, exact_match_max, flann_checks]
         properties:
           ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
           solver: {enum: [planar, pnp]}
@@ -381,6 +381,7 @@ properties:
           pnp_min_matches: {type: integer, minimum: 4}
           ransac_trials: {type: integer, minimum: 1}
           max_candidates: {type: integer, minimum: 1}
+          stop_inlier_share: {type: number, exclusiveMinimum: 0, maximum: 1}
           exact_match_max: {type: integer, minimum: 0}
           flann_checks: {type: integer, minimum: 1}
       queries:

@@ -14,12 +14,13 @@ matches**. A query without a pose is a failure (``success`` False, NaN pose), ne
   and its overlapping regions); the first ``max_candidates`` and every region tied with the last
   of them are tried — geometry, not region ids, decides between tied regions. Each candidate is
   solved from the matches of its neighbourhood (``k (1 + |N|)`` landmarks: enough for 6-DoF PnP
-  on a rig, where a region's own k are not); a neighbourhood whose matches equal one already
-  solved is skipped. Last comes one fit on all matches (a single image's few matches are spread
+  on a rig, where a region's own k are not); a neighbourhood with fewer matches than a pose
+  needs inliers, or with the same matches as one already solved, is skipped. Last comes one fit on all matches (a single image's few matches are spread
   over several regions, and together they can use 6-DoF PnP where each neighbourhood alone has
   too few), so a region database never localizes worse than its landmarks do flat. Every candidate pose is scored by its inliers
-  among all matches (ties: smaller summed reprojection error); the best is re-fitted on those
-  inliers and accepted by the common rule; the region reported is the one holding the estimate
+  among all matches (ties: smaller summed reprojection error), and the hypotheses stop at a pose
+  that explains ``stop_inlier_share`` of them (as RANSAC stops at a good enough consensus); the
+  best is re-fitted on its inliers and accepted by the common rule; the region reported is the one holding the estimate
   (:meth:`Regions.holding`), not the candidate that produced it.
 * A :class:`Prior` (the on-line mode: the previous estimate) narrows the search. A region
   database searches only the neighbourhood of the region holding the prior position; a flat one
@@ -63,6 +64,7 @@ class LocalizeParams:
     pnp_min_matches: int  # fewer matches: the planar solver
     ransac_trials: int  # planar RANSAC's maximum trials
     max_candidates: int  # region candidates solved (plus those tied with the last)
+    stop_inlier_share: float  # region hypotheses stop at a pose with this share of all matches as inliers
     exact_match_max: int  # databases up to this many descriptors: exact 2-NN, else FLANN
     flann_checks: int  # FLANN leaves visited per query descriptor
 
@@ -188,7 +190,11 @@ def _best_pose(db: LandmarkDatabase, corr: _Correspondences, hypotheses: list[np
                camera: Camera, height: float, params: LocalizeParams, rng: np.random.Generator,
                cost: _Search) -> tuple[PoseResult, np.ndarray] | None:
     """The best-scoring pose of the hypotheses (masks into ``corr``: the matches each is solved
-    from) re-fitted on its inliers among all of ``corr``, with those inliers; None if no pose."""
+    from) re-fitted on its inliers among all of ``corr``, with those inliers; None if no pose.
+    Fewer matches than ``min_inliers`` cannot give an accepted pose and are not solved; the
+    hypotheses stop at a pose that explains ``stop_inlier_share`` of all matches."""
+    if len(corr) < params.min_inliers:
+        return None
     best = None
     for keep in hypotheses:
         pose = _solve(db, corr.take(keep), query, camera, height, params, rng)
@@ -198,6 +204,8 @@ def _best_pose(db: LandmarkDatabase, corr: _Correspondences, hypotheses: list[np
         inl, score = _score(db, corr, pose, query, camera, params)
         if best is None or score > best[2]:
             best = (pose, inl, score)
+        if score[0] >= max(params.min_inliers, params.stop_inlier_share * len(corr)):
+            break
     if best is None:
         return None
     pose, inl, score = best
@@ -275,11 +283,11 @@ def _regions_search(db, query, camera, height, params, rng, cost, regions_to_try
     for r in order:
         keep = np.isin(corr.point, reg.local[r])
         key = np.flatnonzero(keep).tobytes()
-        if np.count_nonzero(keep) >= 2 and key not in seen:
+        if np.count_nonzero(keep) >= params.min_inliers and key not in seen:
             seen.add(key)
             hypotheses.append(keep)
     every = np.ones(len(corr), bool)
-    if hypotheses and np.flatnonzero(every).tobytes() not in seen:
+    if np.flatnonzero(every).tobytes() not in seen:
         hypotheses.append(every)  # all matches jointly: a single image's few, spread over regions
     return _best_pose(db, corr, hypotheses, query, camera, height, params, rng, cost)
 

@@ -20,7 +20,8 @@ The aims, at :data:`AIM_THRESHOLD` (on a 25 cm grid the nearest pose is always w
 * ``single_views``: single images with the best view-level setting's region localizer at least as
   often right as K-cover of the same size (covering views);
 * ``online_cost``: the on-line mode of that best database searches <= 1 / :data:`AIM_COST_FACTOR`
-  of the full database's descriptors per query, at <= 1 / :data:`AIM_COST_FACTOR` of its CPU.
+  of the full database's descriptors per query, at <= 1 / :data:`AIM_COST_FACTOR` of its CPU, on
+  each protocol.
 """
 
 from __future__ import annotations
@@ -173,14 +174,15 @@ def aims(methods: dict, paired: dict, online: dict) -> dict:
             "kcover_recall": _recall(methods, f"kcover_{best}", "rig"),
             "met": bool(r is not None and f and n_full and lm and r >= AIM_RECALL_SHARE * f
                         and lm * AIM_LANDMARK_FACTOR <= n_full)}
-        cost = online.get(best, {}).get("vs_full")
-        rig_single = {p: methods.get(f"online_{best}", {}).get(p, {}) for p in ("rig", "single")}
+        cost = online.get(best, {}).get("vs_full", {})
+        met = {p: bool(c["descriptors_searched_ratio"] is not None and c["cpu_ratio"] is not None
+                       and c["descriptors_searched_ratio"] <= 1 / AIM_COST_FACTOR
+                       and c["cpu_ratio"] <= 1 / AIM_COST_FACTOR) for p, c in cost.items() if p != "all"}
         out["online_cost"] = {
-            "setting": best, "vs_full": cost,
-            "prior_used_share": {p: s.get("prior_used_share") for p, s in rig_single.items()},
-            "met": bool(cost and cost["descriptors_searched_ratio"] is not None and cost["cpu_ratio"] is not None
-                        and cost["descriptors_searched_ratio"] <= 1 / AIM_COST_FACTOR
-                        and cost["cpu_ratio"] <= 1 / AIM_COST_FACTOR)}
+            "setting": best, "vs_full": cost, "met_by_protocol": met,
+            "prior_used_share": {p: methods.get(f"online_{best}", {}).get(p, {}).get("prior_used_share")
+                                 for p in ("rig", "single")},
+            "met": bool(met) and all(met.values())}
     views = best_setting(methods, views=True, protocol="single")
     if views is not None:
         r, k = _recall(methods, f"regions_{views}", "single"), _recall(methods, f"kcover_{views}", "single")
@@ -207,9 +209,16 @@ def _paired_tests(hit: dict[str, dict[str, dict[str, np.ndarray]]], settings: li
     return out
 
 
+def _protocol_rows(table: dict[str, np.ndarray], protocol: str | None) -> dict[str, np.ndarray]:
+    if protocol is None:
+        return table
+    sel = np.asarray(table["protocol"]).astype(str) == protocol
+    return {k: np.asarray(v)[sel] for k, v in table.items()}
+
+
 def _online_costs(tables: dict[str, dict[str, np.ndarray]], settings: list[str]) -> dict:
-    """Per setting: the on-line region mode against the kidnapped one and the full database, and
-    each flat on-line run against its kidnapped run."""
+    """Per setting and protocol (and ``all`` queries): the on-line region mode against the
+    kidnapped one and the full database, and each flat on-line run against the full database."""
     out: dict = {}
     for s in settings:
         entry = {}
@@ -219,7 +228,9 @@ def _online_costs(tables: dict[str, dict[str, np.ndarray]], settings: list[str])
                  "full_online_vs_full": ("full", f"full-online_{s}")}
         for key, (a, b) in pairs.items():
             if a in tables and b in tables:
-                entry[key] = online_savings(tables[a], tables[b])
+                protocols = sorted(set(np.asarray(tables[b]["protocol"]).astype(str)))
+                entry[key] = {p or "all": online_savings(_protocol_rows(tables[a], p), _protocol_rows(tables[b], p))
+                              for p in [None, *protocols]}
         if entry:
             out[s] = entry
     return out

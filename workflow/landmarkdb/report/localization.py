@@ -140,10 +140,10 @@ def _aims_text(aims: dict) -> str:
                      f"(best pose-level database {a['pose_level_best']}: {h.percent(a['pose_level_recall'])}).")
     if "online_cost" in aims and aims["online_cost"]["vs_full"]:
         a = aims["online_cost"]
-        c = a["vs_full"]
-        parts.append(f"On-line cost ({yes[a['met']]}): {a['setting']} on-line searches "
-                     f"{h.percent(c['descriptors_searched_ratio'])} of the full database's descriptors per query "
-                     f"at {h.percent(c['cpu_ratio'])} of its CPU (aim: at most 20 % of each).")
+        per = "; ".join(f"{p}: {h.percent(c['descriptors_searched_ratio'])} of its descriptors at "
+                        f"{h.percent(c['cpu_ratio'])} of its CPU" for p, c in a["vs_full"].items() if p != "all")
+        parts.append(f"On-line cost ({yes[a['met']]}): {a['setting']} on-line against the full database "
+                     f"({per}; aim: at most 20 % of each on each protocol).")
     return "".join(h.paragraph(p) for p in parts)
 
 
@@ -203,13 +203,13 @@ def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
     if missing:
         parts.append(h.row(*(h.figure(figs[n], n, "Not available for this run.") for n in missing)))
     online = loc.get("online", {})
-    rows = [[s, key.replace("_", " "), h.percent(o["descriptors_searched_ratio"]),
+    rows = [[s, key.replace("_", " "), p, h.percent(o["descriptors_searched_ratio"]),
              h.percent(o["bytes_touched_ratio"]), h.percent(o["cpu_ratio"]), h.percent(o["success_kidnapped"]),
              h.percent(o["success_online"])]
             for s, entry in sorted(online.items(), key=lambda kv: (parse_setting(kv[0]), kv[0]))
-            for key, o in entry.items()]
+            for key, by_protocol in entry.items() for p, o in by_protocol.items()]
     if rows:
-        parts.append(h.table(["setting", "on-line run against", "descriptors searched", "bytes touched", "CPU",
+        parts.append(h.table(["setting", "on-line run against", "queries", "descriptors searched", "bytes touched", "CPU",
                               "success (reference)", "success (on-line)"], rows,
                              caption="On-line cost: totals over all queries, as a share of the reference run"))
     return h.Section("localization", "Localization", "".join(parts)), figs

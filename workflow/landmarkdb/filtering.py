@@ -162,7 +162,7 @@ def filter_visibility(grid_i: np.ndarray, grid_j: np.ndarray, pose_index: np.nda
     }
 
 
-# --- The same rules on a general pose graph (captures without grid indices; issue 14) ----------
+# --- The same rules on a general pose graph (captures without grid indices) ----------
 # A class's area K is a set of graph vertices. Step 2 takes the largest connected component of the
 # subgraph K induces (ties: the component holding the lowest pose index). Step 3's block becomes a
 # pose v of K whose closed ``block // 2``-hop ball lies inside K and holds >= ``block_poses`` poses

@@ -93,7 +93,7 @@ def pairs_within(adjacency: sp.csr_array, eps: int, chunk: int = 1024) -> np.nda
     return np.concatenate(out).astype(np.int64)
 
 
-# --- Position graphs: a pose graph for captures without grid indices (issue 14) ----------------
+# --- Position graphs: a pose graph for captures without grid indices ----------------
 POSITION_GRAPHS = ("rng", "knn", "radius")
 
 

@@ -1,4 +1,4 @@
-# Stage "localize" (issue 13): queries that never entered the database, their SIFT features, 3-D
+# Stage "localize": queries that never entered the database, their SIFT features, 3-D
 # landmarks from the fitted poses, and every localizer on every database; metrics and report
 # section. A preset renders its query set; a user's dataset is localized when it brings
 # data/<d>/queries/ (images/, camera.yaml, optionally poses.csv with the truth).

@@ -1,4 +1,4 @@
-# Stage "tracking" (issue 16): trajectories of a moving robot (rendered for a preset, or a user's own
+# Stage "tracking": trajectories of a moving robot (rendered for a preset, or a user's own
 # under data/<d>/trajectories/<name>/), their SIFT features, and every tracker on every configured
 # database: sigma-MCL, EKF (active, all), the single-frame localizer, each with the rig and with the
 # forward camera alone, and dead reckoning; metrics fragment and report section.

@@ -13,7 +13,7 @@ uncovered k-coverable poses (a component of G[V_k \\ covered]). Two hole modes (
   search the complete start throws away.
 * ``"thesis"`` ([D0] §5.5, SPEC §2.7): ACCEPT rejects a region that newly covers ≤ δ poses. This
   bounds each *rejected candidate's* group, not a hole: groups adjoin into patches of any size
-  (issue 15: 20-pose holes at δ = 2 on a path). Kept, clearly named, so Table 8.2 is reproducible.
+  (20-pose holes at δ = 2 on a path). Kept, clearly named, so Table 8.2 is reproducible.
 
 Both operate on the reduced 0-instance (SPEC §1.8); a component of the original instance's holes
 after EXPAND_REGION lies inside one of the reduced instance's (expansion only covers more), so the

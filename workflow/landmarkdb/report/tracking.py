@@ -1,4 +1,4 @@
-"""The report's tracking section (issue 16): a table per method, position and heading error over
+"""The report's tracking section: a table per method, position and heading error over
 the frames of one trajectory (kidnapping marked), and that trajectory on the floor with the true
 and estimated paths."""
 

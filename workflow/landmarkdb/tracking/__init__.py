@@ -1,4 +1,4 @@
-"""Tracking a moving robot with a landmark database (issue 16; seeds 001 and 002, SPEC §6).
+"""Tracking a moving robot with a landmark database (seeds 001 and 002, SPEC §6).
 
 Pure functions and small stateful filters on arrays; no I/O except ``recording``'s readers.
 

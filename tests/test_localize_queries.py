@@ -39,6 +39,8 @@ def test_positions_keep_clear_of_obstacles(tiny_preset):
 def test_rig_images_share_the_centre_and_keep_the_database_offsets(tiny_preset, tmp_path):
     poses, cameras = query_plan(tiny_preset, PARAMS)
     (tmp_path / "images").mkdir()
+    for name in poses.column("image").to_pylist():
+        (tmp_path / "images" / name).write_bytes(b"x")  # read_queries checks that each is there
     write_text(tmp_path / "poses.csv", poses_to_csv(poses))
     q = read_queries(tmp_path)
     assert q.protocol == ["rig"] * 20 + ["single"] * 10

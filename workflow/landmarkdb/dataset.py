@@ -12,9 +12,6 @@ import io
 import json
 import math
 import os
-import re
-from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +21,8 @@ import yaml
 from .camera import Camera
 from .errors import InputError, shown
 from .pose_graph import PositionGraph, pose_adjacency, snap_to_grid
+from .reader import (Column, csv_columns, csv_rows, load_bounded_yaml, member, parse_columns,  # noqa: F401
+                     read_text, unique_rows)  # (Column, csv_columns, read_text: re-exported for callers)
 
 POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
 GRID_COLUMNS = ("grid_i", "grid_j")  # optional in poses.csv: else snapped from x, y
@@ -38,8 +37,6 @@ IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg")
 CAMERA_KEYS = ("model", "width", "height", "fx", "fy", "cx", "cy")
 MAX_IMAGE_SIDE = 100_000  # px: camera.yaml's width and height
 MAX_CAMERA_BYTES = 64 * 1024  # a camera.yaml is a few lines; anything larger is not one
-_MAX_YAML_NODES = 1000
-_INT32 = (-(2**31), 2**31 - 1)
 _LINES_KEY = b"landmarkdb.lines"  # poses table metadata: the poses.csv line of every row
 
 
@@ -52,99 +49,6 @@ def poses_to_csv(table: pa.Table) -> str:
     for row in zip(*cols):
         w.writerow([repr(v) if isinstance(v, float) else v for v in row])
     return out.getvalue()
-
-
-def read_text(path: str | os.PathLike) -> str:
-    """A text file as UTF-8 (a byte order mark is dropped); another encoding is an InputError
-    naming the file and the line of the first byte that is not UTF-8."""
-    p = Path(path)
-    data = p.read_bytes()
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        raise InputError(p, f"line {line}: byte 0x{data[exc.start]:02x} is not UTF-8; save the file as "
-                            "UTF-8 (e.g. iconv -f latin1 -t utf-8)") from None
-
-
-def _csv_rows(p: Path) -> tuple[list[str], list[dict], list[int]]:
-    """Header, rows and each row's line number (blank lines are skipped but counted)."""
-    reader = csv.DictReader(io.StringIO(read_text(p), newline=""))
-    rows, lines = [], []
-    try:
-        header = reader.fieldnames or []
-        for row in reader:
-            rows.append(row)
-            lines.append(reader.line_num)
-    except csv.Error as exc:
-        raise InputError(p, f"line {reader.line_num}: not valid CSV ({shown(str(exc))})") from None
-    return header, rows, lines
-
-
-@dataclass(frozen=True)
-class Column:
-    """A typed column of a CSV table: ``kind`` str, int (range-checked before Arrow sees it) or
-    float (finite); an ``optional`` column's empty value reads as None (NaN for a float)."""
-
-    name: str
-    kind: type = str
-    optional: bool = False
-    low: int = _INT32[0]
-    high: int = _INT32[1]
-
-
-def csv_columns(path: str | os.PathLike, columns: Sequence[Column]) -> tuple[dict[str, list], list[int]]:
-    """The columns of a CSV file that must have ``columns`` (others are ignored), every value
-    parsed to its column's type, and each row's line in the file.
-
-    UTF-8 with or without BOM (another encoding is an error naming the file); blank lines are
-    skipped but counted, so every message gives the true line; no message echoes more than a
-    few dozen characters of a value.
-    """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(p, "file not found")
-    header, rows, lines = _csv_rows(p)
-    missing = [c.name for c in columns if c.name not in header]
-    if missing:
-        raise InputError(p, f"missing column(s) {', '.join(missing)} (need "
-                            f"{', '.join(c.name for c in columns)})")
-    return parse_columns(p, rows, lines, columns), lines
-
-
-def parse_columns(p: Path, rows: list[dict], lines: list[int], columns: Sequence[Column]) -> dict[str, list]:
-    """The values of ``columns`` in ``rows`` (read from ``p`` at ``lines``), typed and checked."""
-    data: dict[str, list] = {c.name: [] for c in columns}
-    for n, row in zip(lines, rows):
-        for c in columns:
-            data[c.name].append(_value(p, n, c, row.get(c.name)))
-    return data
-
-
-def _value(p: Path, line: int, c: Column, text: str | None):
-    value = (text or "").strip()
-    if not value and c.optional:
-        return math.nan if c.kind is float else None
-    if c.kind is str:
-        if not value:
-            raise InputError(p, f"line {line}: column '{c.name}' is empty")
-        return value
-    if c.kind is int:
-        try:
-            v = int(value)
-        except ValueError:  # also a number of more than 4300 digits
-            raise InputError(p, f"line {line}: column '{c.name}' must be an integer, got {shown(value)}") from None
-        if not c.low <= v <= c.high:
-            raise InputError(p, f"line {line}: column '{c.name}' = {shown(v)} is out of range "
-                                f"({c.low}..{c.high})")
-        return v
-    try:
-        v = float(value)
-    except ValueError:
-        raise InputError(p, f"line {line}: column '{c.name}' must be a number, got {shown(value)}") from None
-    if not math.isfinite(v):
-        raise InputError(p, f"line {line}: column '{c.name}' is not finite ({shown(value)})")
-    return v
 
 
 def line_numbers(table: pa.Table) -> list[int]:
@@ -168,7 +72,7 @@ def read_poses(path: str | os.PathLike, snap_spacing: float | None = None) -> pa
     p = Path(path)
     if not p.is_file():
         raise InputError(p, "file not found")
-    header, rows, lines = _csv_rows(p)
+    header, rows, lines = csv_rows(p)
     missing = [c for c in POSES_COLUMNS if c not in header and c not in GRID_COLUMNS]
     if missing:
         raise InputError(p, f"missing column(s) {', '.join(missing)} (need {', '.join(POSES_COLUMNS)}; "
@@ -212,7 +116,7 @@ def has_grid_indices(path: str | os.PathLike) -> bool:
     """``poses.csv`` gives grid indices (so pose_graph.snap_spacing does not apply to it)."""
     p = Path(path)
     try:
-        header, rows, _ = _csv_rows(p)
+        header, rows, _ = csv_rows(p)
         return _grid_given(p, header, rows)
     except (InputError, OSError):
         return True  # a bad file: the dataset checks of the features stage name the problem
@@ -221,11 +125,9 @@ def has_grid_indices(path: str | os.PathLike) -> bool:
 def _check_consistency(p: Path, table: pa.Table, snap_spacing: float | None = None) -> None:
     images = table.column("image").to_pylist()
     lines = line_numbers(table)
-    seen: dict[str, int] = {}
     for n, name in zip(lines, images):
-        if name in seen:
-            raise InputError(p, f"line {n}: image {shown(name)} is listed twice (first on line {seen[name]})")
-        seen[name] = n
+        member("images", name, p, f"line {n}: column 'image'")
+    unique_rows(p, lines, images, "image")
     pose = np.asarray(table.column("pose"))
     if not has_grid(table):  # positions only: check one position per pose (each its own cell)
         table = table.set_column(2, "grid_i", pa.array(np.zeros(len(pose)), pa.int32())) \
@@ -310,50 +212,6 @@ def image_pose_index(table: pa.Table) -> np.ndarray:
     """Each row's (image's) pose as an index into the sorted pose ids of :func:`unique_poses`: the
     one image -> pose index of every stage."""
     return np.unique(np.asarray(table.column("pose")), return_inverse=True)[1]
-
-
-class _CameraLoader(yaml.SafeLoader):
-    """Safe YAML loading for camera.yaml: duplicate keys are errors, and numbers in exponent
-    notation without a dot (``1e+308``, YAML 1.2) are floats, as a user means them."""
-
-    def construct_mapping(self, node, deep=False):
-        seen: dict = {}
-        for key_node, _ in node.value:
-            key = self.construct_object(key_node, deep=deep)
-            line = key_node.start_mark.line + 1
-            if key in seen:
-                raise ValueError(f"line {line}: key {shown(key)} is given twice (first on line {seen[key]})")
-            seen[key] = line
-        return super().construct_mapping(node, deep)
-
-
-_CameraLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
-    list("-+0123456789."))
-
-
-def load_bounded_yaml(path: str | os.PathLike, max_bytes: int, max_nodes: int = _MAX_YAML_NODES):
-    """A small YAML document, loaded safely and bounded: at most ``max_bytes`` and ``max_nodes``
-    tokens, no anchors or aliases (a "billion laughs" document expands them exponentially), no
-    duplicate keys. Any violation is an InputError naming the file (and line)."""
-    p = Path(path)
-    size = p.stat().st_size
-    if size > max_bytes:
-        raise InputError(p, f"is {size} bytes, more than the {max_bytes} a file of its kind may have")
-    text = read_text(p)
-    try:
-        for n, token in enumerate(yaml.scan(text, Loader=yaml.SafeLoader)):
-            if isinstance(token, (yaml.AnchorToken, yaml.AliasToken)):
-                raise InputError(p, f"line {token.start_mark.line + 1}: YAML anchors and aliases "
-                                    "(&name, *name) are not allowed here")
-            if n > max_nodes:
-                raise InputError(p, f"has more than {max_nodes} YAML tokens: not a file of its kind")
-        return yaml.load(text, Loader=_CameraLoader)  # noqa: S506 (a SafeLoader subclass)
-    except yaml.YAMLError as exc:
-        first = (str(exc).splitlines() or [""])[0]
-        raise InputError(p, f"not valid YAML ({shown(first, 120)})") from None
-    except ValueError as exc:
-        raise InputError(p, str(exc)) from None
 
 
 def read_camera(path: str | os.PathLike) -> Camera:

@@ -7,6 +7,7 @@ from snakemake.utils import validate
 
 from landmarkdb.config import validate_config
 from landmarkdb.dataset import has_grid_indices
+from landmarkdb.errors import InputError
 from landmarkdb.pose_graph import position_graph_settings
 from landmarkdb.render.presets import preset_problems
 
@@ -282,6 +283,7 @@ def localize_report_inputs(dataset):
 # Stage "tracking" (rules/tracking.smk): its parameters, outputs and inputs.
 
 TRK = config["tracking"]
+TRAJECTORY_NAME = r"[A-Za-z0-9-]+"  # the wildcard `trajectory` of rules/tracking.smk
 TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
 TRACK_CAMERAS = ["rig", "forward"]
 
@@ -291,7 +293,16 @@ def trajectories(dataset):
     if is_preset(dataset):
         return list(TRK["trajectories"].get(dataset, {}).get("frames", {}))
     root = Path(f"data/{dataset}/trajectories")
-    return sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
+    names = sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
+    for name in names:
+        if not re.fullmatch(TRAJECTORY_NAME, name):
+            fixed = re.sub(r"[^A-Za-z0-9-]", "-", name)
+            raise InputError(
+                root / name,
+                "a trajectory folder's name may hold only letters, digits and '-' (its tables are "
+                f"named <method>_<trajectory>): rename it, e.g. to {fixed}",
+            )
+    return names
 
 
 def tracking_outputs(dataset):

@@ -5,7 +5,7 @@
 
 
 wildcard_constraints:
-    trajectory=r"[A-Za-z0-9-]+",
+    trajectory=TRAJECTORY_NAME,
     database=r"full|[A-Za-z0-9.+\-]+_k\d+_e\d+",
 
 

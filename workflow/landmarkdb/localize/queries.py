@@ -15,8 +15,6 @@ clearance from every obstacle footprint; base yaws uniform. A user's dataset bri
 
 from __future__ import annotations
 
-import csv
-import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,7 +24,8 @@ import pyarrow as pa
 
 from ..render.capture import cameras_table
 from ..dataset import POSES_CSV_SCHEMA, image_files
-from ..errors import InputError
+from ..errors import InputError, shown
+from ..reader import Column, csv_columns, member, unique_rows
 
 RIG, SINGLE = "rig", "single"
 
@@ -171,33 +170,32 @@ def read_queries(folder: str | os.PathLike) -> QuerySet:
                     [RIG if c > 1 else SINGLE for c in counts], np.c_[x[head], y[head]], yaw[head])
 
 
+_QUERY_COLUMNS = (Column("image"), Column("pose", int), Column("x", float), Column("y", float),
+                  Column("yaw_deg", float))
+
+
 def _read_query_poses(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(image, pose, x, y, yaw_deg) of a query poses.csv; grid_i, grid_j are optional and unused
-    (queries are off the grid, several may share a cell)."""
-    with open(path, newline="") as fh:
-        reader = csv.DictReader(fh)
-        missing = [c for c in ("image", "pose", "x", "y", "yaw_deg") if c not in (reader.fieldnames or [])]
-        if missing:
-            raise InputError(path, f"missing column(s) {', '.join(missing)}")
-        rows = list(reader)
-    if not rows:
+    """(image, pose, x, y, yaw_deg) of a query poses.csv, read by the dataset's reader
+    (:mod:`landmarkdb.reader`); grid_i, grid_j are optional and unused (queries are off the grid,
+    several may share a cell). Every image is a file of the query set's images/, listed once, and
+    the images of one query (a rig) share one position."""
+    data, lines = csv_columns(path, _QUERY_COLUMNS)
+    if not lines:
         raise InputError(path, "no rows: the query set is empty")
-    images, values, seen = [], [], set()
-    for n, row in enumerate(rows, start=2):
-        name = (row["image"] or "").strip()
-        if not name or name in seen:
-            raise InputError(path, f"line {n}: column 'image' is {'empty' if not name else 'repeated'}")
-        seen.add(name)
-        images.append(name)
-        try:
-            vals = [int(row["pose"])] + [float(row[c]) for c in ("x", "y", "yaw_deg")]
-        except (TypeError, ValueError):
-            raise InputError(path, f"line {n}: pose must be an integer and x, y, yaw_deg numbers") from None
-        if not all(math.isfinite(v) for v in vals[1:]):
-            raise InputError(path, f"line {n}: x, y, yaw_deg must be finite")
-        values.append(vals)
-    arr = np.array(values, dtype=np.float64)
-    return images, arr[:, 0].astype(np.int64), arr[:, 1], arr[:, 2], arr[:, 3]
+    images = data["image"]
+    for n, name in zip(lines, images):
+        if not member(path.parent / "images", name, path, f"line {n}: column 'image'").is_file():
+            raise InputError(path, f"line {n}: image {shown(name)} is not in {path.parent / 'images'}")
+    unique_rows(path, lines, images, "image")
+    first: dict[int, int] = {}
+    for k, (n, pose) in enumerate(zip(lines, data["pose"])):
+        j = first.setdefault(pose, k)
+        if (data["x"][k], data["y"][k]) != (data["x"][j], data["y"][j]):
+            raise InputError(path, f"line {n}: query pose {pose} is at ({data['x'][k]:g}, {data['y'][k]:g}) "
+                                   f"but at ({data['x'][j]:g}, {data['y'][j]:g}) on line {lines[j]}: the "
+                                   "images of one query are taken at one position")
+    return (images, np.asarray(data["pose"], np.int64),
+            *(np.asarray(data[c], np.float64) for c in ("x", "y", "yaw_deg")))
 
 
 def path_order(xy: np.ndarray) -> np.ndarray:

@@ -30,7 +30,7 @@ import pyarrow as pa
 import yaml
 
 from ..render.capture import cameras_table
-from ..dataset import Column, csv_columns, load_bounded_yaml
+from ..reader import Column, csv_columns, load_bounded_yaml, member, number, unique_rows
 from ..errors import InputError, shown
 
 FRAME_COLUMNS = ("frame", "x", "y", "yaw_deg", "odo_dx", "odo_dy", "odo_dyaw_deg")
@@ -104,30 +104,44 @@ def rig_yaml(height_m: float, offsets_deg: list[float]) -> str:
 
 
 RIG_MAX_BYTES = 64 * 1024  # a rig.yaml is a few lines
+RIG_KEYS = ("height_m", "offsets_deg")
+MAX_HEIGHT_M = 100.0  # a camera higher above the floor than this is a typo (the unit, a digit)
 _FRAME_FIELDS = (Column("frame", int, low=0), *(Column(c, float, optional=True) for c in FRAME_COLUMNS[1:]))
 _IMAGE_FIELDS = (Column("image"), Column("frame", int, low=0), Column("camera", int, low=0))
+
+
+def read_rig(path: Path) -> tuple[float, tuple[float, ...]]:
+    """(height_m, offsets_deg) of a rig.yaml: a positive height up to MAX_HEIGHT_M and a non-empty
+    list of offsets in -360..360 deg, numbers each (a quoted "90" or .inf is refused), no other key."""
+    if not path.is_file():
+        raise InputError(path, "file not found")
+    rig = load_bounded_yaml(path, RIG_MAX_BYTES)
+    if not isinstance(rig, dict) or any(k not in rig for k in RIG_KEYS):
+        raise InputError(path, "must be a mapping that gives height_m and offsets_deg")
+    unknown = [k for k in rig if k not in RIG_KEYS]
+    if unknown:
+        raise InputError(path, f"unknown key(s) {', '.join(shown(k) for k in unknown[:5])} (allowed: "
+                               f"{', '.join(RIG_KEYS)})")
+    height = number(path, "key 'height_m'", rig["height_m"], 0.0, MAX_HEIGHT_M)
+    if not height > 0:
+        raise InputError(path, f"key 'height_m' must be positive, got {shown(rig['height_m'])}")
+    offsets = rig["offsets_deg"]
+    if not isinstance(offsets, list) or not offsets:
+        raise InputError(path, f"key 'offsets_deg' must be a non-empty list of numbers, got {shown(offsets)}")
+    return height, tuple(number(path, f"key 'offsets_deg' item {i}", o, -360.0, 360.0)
+                         for i, o in enumerate(offsets))
 
 
 def read_recording(folder: str | os.PathLike) -> Recording:
     """Read and validate a trajectory folder (frames.csv, images.csv, rig.yaml).
 
-    The CSV files are read by :func:`dataset.csv_columns` (UTF-8 with or without BOM, true line
-    numbers after blank lines, integers range-checked, echoed values capped) and rig.yaml as
-    bounded YAML (:func:`dataset.load_bounded_yaml`).
+    Every file is read by :mod:`landmarkdb.reader` (UTF-8 with or without BOM, true line numbers
+    after blank lines, numbers finite and bounded, integers range-checked, echoed values capped,
+    bounded YAML). images.csv names each image once, each (frame, camera) once, only plain file
+    names of ``images/``, and gives every frame of frames.csv at least one image.
     """
     root = Path(folder)
-    rig_path = root / "rig.yaml"
-    if not rig_path.is_file():
-        raise InputError(rig_path, "file not found")
-    rig = load_bounded_yaml(rig_path, RIG_MAX_BYTES) or {}
-    if not isinstance(rig, dict) or "height_m" not in rig or "offsets_deg" not in rig:
-        raise InputError(rig_path, "must give height_m and offsets_deg")
-    try:
-        height, offsets = float(rig["height_m"]), tuple(float(o) for o in rig["offsets_deg"])
-    except (TypeError, ValueError):
-        raise InputError(rig_path, "height_m must be a number and offsets_deg a list of numbers") from None
-    if not offsets:
-        raise InputError(rig_path, "offsets_deg is empty")
+    height, offsets = read_rig(root / "rig.yaml")
 
     fpath = root / "frames.csv"
     frames, lines = csv_columns(fpath, _FRAME_FIELDS)
@@ -149,11 +163,18 @@ def read_recording(folder: str | os.PathLike) -> Recording:
     data, ilines = csv_columns(ipath, _IMAGE_FIELDS)
     for n, name, frame, cam in zip(ilines, data["image"], data["frame"], data["camera"]):
         if frame >= len(lines):
-            raise InputError(ipath, f"line {n}: frame {frame} is not in frames.csv")
+            raise InputError(ipath, f"line {n}: frame {frame} is not in {fpath}")
         if cam >= len(offsets):
             raise InputError(ipath, f"line {n}: camera {cam} is not in rig.yaml (offsets_deg has {len(offsets)})")
-        if not (root / "images" / name).is_file():
+        if not member(root / "images", name, ipath, f"line {n}: column 'image'").is_file():
             raise InputError(ipath, f"line {n}: image {shown(name)} is not in {root / 'images'}")
+    unique_rows(ipath, ilines, data["image"], "image")
+    unique_rows(ipath, ilines, zip(data["frame"], data["camera"]), "(frame, camera)")
+    shown_frames = set(data["frame"])
+    lacking = [f for f in range(len(lines)) if f not in shown_frames]
+    if lacking:
+        more = f" (and {len(lacking) - 1} more frames)" if len(lacking) > 1 else ""
+        raise InputError(fpath, f"line {lines[lacking[0]]}: frame {lacking[0]} has no image in {ipath}{more}")
     images = pa.table(data, schema=pa.schema([("image", pa.string()), ("frame", pa.int32()),
                                              ("camera", pa.int32())]))
     return Recording(truth, odo, images, height, offsets)

@@ -106,7 +106,7 @@ def test_noise_is_seeded_odometry_error_and_the_cli_reports_bad_input(tmp_path, 
     assert b.num_rows == 20 and b.column("image").to_pylist()[1] == "000002.png"
     (src / "calib.txt").write_text("P0: 1 2 3\n")
     assert main(["kitti", str(src), str(tmp_path / "c")]) == 1
-    assert "calib.txt: P0" in capsys.readouterr().err and not (tmp_path / "c").exists()
+    assert "calib.txt: line 1: P0" in capsys.readouterr().err and not (tmp_path / "c").exists()
     with pytest.raises(InputError, match="already exists"):
         import_capture("kitti", src, tmp_path / "a")
 

@@ -36,9 +36,10 @@ from scipy.spatial.transform import Rotation
 
 from .artifacts import write_parquet, write_text
 from .camera import Camera, world_from_cam
-from .dataset import POSES_CSV_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
+from .dataset import MAX_IMAGE_SIDE, POSES_CSV_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
 from .errors import InputError
 from .pose_graph import PositionGraph
+from .reader import Column, member, read_text, value
 
 FORMATS = ("strecha", "kitti")
 TRUTH_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
@@ -59,68 +60,138 @@ class Capture:
     images: Path
 
 
-def _numbers(path: Path, count: int) -> np.ndarray:
+ROTATION_TOL = 1e-4  # largest |R^T R - I| of a rotation read from a capture's pose file
+_STRECHA_LINES = (("K", 3), ("K", 3), ("K", 3), ("distortion", 3), ("R", 3), ("R", 3), ("R", 3),
+                  ("C", 3), ("size", 2))  # non-blank lines of a .camera file: field, count of numbers
+
+
+def _text_numbers(path: Path, layout=None, every: tuple[str, int] = ("numbers", 0)) -> list[tuple[int, list[float]]]:
+    """(line, numbers) of each non-blank line of a whitespace-separated text file, read by
+    :mod:`landmarkdb.reader` (UTF-8, bounded numbers); ``layout``: the (field, count) of every
+    line, in order, else ``every``: the (field, count) of each line. Messages name line and field."""
+    rows = [(n, line.split()) for n, line in enumerate(read_text(path).splitlines(), start=1) if line.strip()]
+    if layout is not None and len(rows) != len(layout):
+        raise InputError(path, f"has {len(rows)} lines of numbers, a file of its kind {len(layout)} "
+                               f"({', '.join(dict.fromkeys(f for f, _ in layout))})")
+    out = []
+    for k, (n, tokens) in enumerate(rows):
+        field, want = layout[k] if layout is not None else every
+        if len(tokens) != want:
+            raise InputError(path, f"line {n}: {field} needs {want} numbers, has {len(tokens)}")
+        out.append((n, [value(path, f"line {n}: {field} number {i + 1}", _NUMBER, t)
+                        for i, t in enumerate(tokens)]))
+    return out
+
+
+_NUMBER = Column("number", float)
+
+
+def check_rotation(R: np.ndarray, path: Path, where: str) -> np.ndarray:
+    """``R`` if it is a rotation (orthonormal to ROTATION_TOL, determinant +1): a shear, a scale,
+    a reflection or a zero matrix is refused, not projected onto the nearest rotation."""
+    off = float(np.abs(R.T @ R - np.eye(3)).max())
+    if off > ROTATION_TOL:
+        raise InputError(path, f"{where}: not a rotation matrix (R^T R differs from the identity by "
+                               f"{off:.3g}: a shear, a scale or zeros)")
+    if np.linalg.det(R) < 0:
+        raise InputError(path, f"{where}: a reflection (determinant -1), not a rotation matrix")
+    return R
+
+
+def _camera(K: np.ndarray, w: float, h: float, path: Path, where: str) -> Camera:
+    """The pinhole camera of K and an image size, checked as camera.yaml is (positive focal
+    lengths, integer size, principal point inside the image)."""
+    if w != int(w) or h != int(h) or not (0 < w <= MAX_IMAGE_SIDE and 0 < h <= MAX_IMAGE_SIDE):
+        raise InputError(path, f"{where}: image size {w:g} x {h:g} must be positive integers up to "
+                               f"{MAX_IMAGE_SIDE}")
+    fx, fy, cx, cy = (float(k) for k in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))
+    if not (fx > 0 and fy > 0):
+        raise InputError(path, f"{where}: focal lengths fx {fx:g}, fy {fy:g} must be positive")
+    if not (-0.5 <= cx <= w - 0.5 and -0.5 <= cy <= h - 0.5):
+        raise InputError(path, f"{where}: principal point ({cx:g}, {cy:g}) lies outside the {w:g} x {h:g} image")
+    return Camera(int(w), int(h), fx, fy, cx, cy)
+
+
+def image_size(path: Path) -> tuple[int, int]:
+    """(width, height) from an image file's header; not a PNG or JPEG is an InputError naming it."""
+    from PIL import Image  # local: only for the image size
+
+    if not path.is_file():
+        raise InputError(path, "image not found")
+    limit, Image.MAX_IMAGE_PIXELS = Image.MAX_IMAGE_PIXELS, None  # the header only: size checked below
     try:
-        values = np.array(path.read_text().split(), dtype=np.float64)
-    except ValueError:
-        raise InputError(path, "holds something that is not a number") from None
-    if len(values) < count or not np.isfinite(values).all():
-        raise InputError(path, f"needs {count} finite numbers, has {len(values)}")
-    return values
+        with Image.open(path, formats=("PNG", "JPEG")) as img:
+            return img.size
+    except (OSError, ValueError):
+        raise InputError(path, "is not a PNG or JPEG image (unreadable header)") from None
+    finally:
+        Image.MAX_IMAGE_PIXELS = limit
 
 
 def read_strecha(src: Path) -> Capture:
     """A Strecha-format capture: ``gt_cameras/<image>.camera`` per image of ``images/``."""
+    if not (src / "images").is_dir():
+        raise InputError(src / "images", "images folder not found")
     files = sorted((src / "gt_cameras").glob("*.camera"))
     if not files:
         raise InputError(src / "gt_cameras", "no .camera files")
-    names, rots, centres, cams = [], [], [], set()
+    names, rots, centres, cams = [], [], [], {}
     for f in files:
-        v = _numbers(f, 23)
+        rows = _text_numbers(f, _STRECHA_LINES)
+        v = np.array([x for _, r in rows for x in r])
         K, R, C, (w, h) = v[:9].reshape(3, 3), v[12:21].reshape(3, 3), v[21:24], v[24:26]
         if np.any(v[9:12] != 0):
-            raise InputError(f, "has radial distortion: only undistorted images are supported")
-        if not np.allclose(R.T @ R, np.eye(3), atol=1e-4):
-            raise InputError(f, "lines 5-7 are not a rotation matrix")
+            raise InputError(f, f"line {rows[3][0]}: radial distortion: only undistorted images are supported")
+        check_rotation(R, f, f"lines {rows[4][0]}-{rows[6][0]} (R)")
+        cam = _camera(K, w, h, f, f"lines {rows[0][0]}-{rows[2][0]} (K), line {rows[8][0]} (size)")
         names.append(f.name.removesuffix(".camera"))
         rots.append(R)
         centres.append(C)
-        cams.add((int(w), int(h), *(float(k) for k in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))))
+        cams.setdefault(cam, f)
     if len(cams) > 1:
-        raise InputError(src / "gt_cameras", f"{len(cams)} different cameras: a dataset has one")
-    w, h, fx, fy, cx, cy = cams.pop()
+        a, b = list(cams.values())[:2]
+        raise InputError(src / "gt_cameras", f"{len(cams)} different cameras ({a.name}, {b.name}, ...): "
+                                             "a dataset has one")
+    camera = next(iter(cams))
+    for name, f in zip(names, files):
+        size = image_size(member(src / "images", name, f, "its image"))
+        if size != (camera.width, camera.height):
+            raise InputError(src / "images" / name, f"is {size[0]}x{size[1]} px but {f} says "
+                                                    f"{camera.width}x{camera.height}")
     rots = np.array(rots)
-    return Capture(names, rots, np.array(centres), -rots[:, :, 1].mean(axis=0),
-                   Camera(w, h, fx, fy, cx, cy), src / "images")
+    return Capture(names, rots, np.array(centres), -rots[:, :, 1].mean(axis=0), camera, src / "images")
 
 
 def read_kitti(src: Path) -> Capture:
     """A KITTI odometry sequence: ``poses.txt``, ``calib.txt`` (P0) and ``images/<frame>.*``."""
-    poses_path, calib_path = src / "poses.txt", src / "calib.txt"
-    if not poses_path.is_file():
-        raise InputError(poses_path, "file not found")
-    rows = [line.split() for line in poses_path.read_text().splitlines() if line.strip()]
-    if not rows or any(len(r) != 12 for r in rows):
-        raise InputError(poses_path, "every line must hold the 12 numbers of a 3 x 4 matrix [R | t]")
-    m = np.array(rows, dtype=np.float64).reshape(-1, 3, 4)
-    if not calib_path.is_file():
-        raise InputError(calib_path, "file not found")
-    lines = [line.split() for line in calib_path.read_text().splitlines() if line.strip()]
-    p0 = next((v[1:] for v in lines if v[0] == "P0:"), lines[0] if lines else [])  # "P0:" optional
-    try:
-        K = np.array(p0, dtype=np.float64).reshape(3, 4)[:, :3]
-    except ValueError:
-        raise InputError(calib_path, "P0 (the line 'P0: ...' or the first line) must hold the 12 "
-                                     "numbers of a 3 x 4 projection matrix") from None
-    images = sorted(p for p in (src / "images").iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
+    poses_path, calib_path, images_dir = src / "poses.txt", src / "calib.txt", src / "images"
+    rows = _text_numbers(poses_path, every=("[R | t]", 12))
+    if not rows:
+        raise InputError(poses_path, "no poses: every line holds the 12 numbers of a 3 x 4 matrix [R | t]")
+    m = np.array([r for _, r in rows]).reshape(-1, 3, 4)
+    for (n, _), pose in zip(rows, m):
+        check_rotation(pose[:, :3], poses_path, f"line {n}: R (numbers 1-3, 5-7, 9-11)")
+    lines = [(n, line.split()) for n, line in enumerate(read_text(calib_path).splitlines(), start=1)
+             if line.strip()]
+    n0, p0 = next(((n, v[1:]) for n, v in lines if v[0] == "P0:"), lines[0] if lines else (1, []))
+    if len(p0) != 12:
+        raise InputError(calib_path, f"line {n0}: P0 (the line 'P0: ...' or the first line) must hold the "
+                                     f"12 numbers of a 3 x 4 projection matrix, has {len(p0)}")
+    K = np.array([value(calib_path, f"line {n0}: P0 number {i + 1}", _NUMBER, t)
+                  for i, t in enumerate(p0)]).reshape(3, 4)[:, :3]
+    if not images_dir.is_dir():
+        raise InputError(images_dir, "images folder not found")
+    images = sorted(p for p in images_dir.iterdir() if p.suffix.lower() in (".png", ".jpg", ".jpeg"))
     if len(images) != len(m):
-        raise InputError(src / "images", f"{len(images)} images but {len(m)} poses in {poses_path}")
-    from PIL import Image  # local: only for the image size
-
-    with Image.open(images[0]) as img:
-        w, h = img.size
+        raise InputError(images_dir, f"{len(images)} images but {len(m)} poses in {poses_path}")
+    w, h = image_size(images[0])
+    camera = _camera(K, w, h, calib_path, f"line {n0}: P0 with the size of {images[0].name}")
+    for p in images[1:]:
+        size = image_size(p)
+        if size != (w, h):
+            raise InputError(p, f"is {size[0]}x{size[1]} px but the first image {images[0].name} is {w}x{h}")
     return Capture([p.name for p in images], m[:, :, :3], m[:, :, 3], np.array([0.0, -1.0, 0.0]),
-                   Camera(w, h, *(float(k) for k in (K[0, 0], K[1, 1], K[0, 2], K[1, 2]))), src / "images")
+                   camera, images_dir)
 
 
 def level_frame(capture: Capture) -> tuple[np.ndarray, np.ndarray]:
@@ -204,7 +275,11 @@ def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise:
         write_parquet(truth, tmp / "gt" / "cameras.parquet", stage="import_poses",
                       params={"format": fmt, "every": every, "noise": noise, "noise_m": noise_m,
                               "noise_deg": noise_deg, "seed": seed}, inputs={})
-        read_dataset(tmp / "poses.csv", tmp / "camera.yaml", tmp / "images", 4, None, PositionGraph())
+        try:
+            read_dataset(tmp / "poses.csv", tmp / "camera.yaml", tmp / "images", 4, None, PositionGraph())
+        except InputError as exc:  # name the dataset as it would have been, not the hidden folder
+            raise InputError(src, "the imported dataset fails the pipeline's checks: "
+                                  + str(exc).replace(str(tmp), str(out))) from None
         tmp.rename(out)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -235,6 +310,9 @@ def main(argv: list[str] | None = None) -> int:
                                every=args.every, symlink=args.symlink)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a folder without permission, a full disk: one message too
+        print(f"error: {exc.filename or args.src}: {exc.strerror or exc}", file=sys.stderr)
         return 1
     print(f"{args.dataset_dir}: {poses.num_rows} images, true poses in gt/cameras.parquet")
     return 0

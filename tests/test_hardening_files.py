@@ -26,6 +26,7 @@ import pycolmap
 import pytest
 from landmarkdb import colmap_io, stage
 from landmarkdb.artifacts import (
+    bound_digest,
     checksum,
     record_digest,
     sidecar,
@@ -47,8 +48,8 @@ def test_sidecar_digest_of_a_file_and_a_folder_finds_any_change(tmp_path):
     first = sidecar(page).read_bytes()
     record_digest(page, "report_html")
     assert sidecar(page).read_bytes() == first  # nothing in it changes between runs
-    assert verify_file(page) == {"artifact": "index.html", "stage": "report_html",
-                                 "content_sha256": checksum(page)}
+    assert verify_file(page) == {"artifact": "index.html", "stage": "report_html",  # its dataset path
+                                 "content_sha256": bound_digest(checksum(page), {"artifact": "index.html"})}
     model = tmp_path / "data" / "d" / "model"
     (model / "sparse").mkdir(parents=True)
     (model / "sparse" / "images.bin").write_bytes(b"12")
@@ -124,7 +125,7 @@ def test_a_file_inside_a_folder_artifact_is_checked_through_the_folder(tmp_path)
     (folder / "0.json").write_text(json.dumps({"n": 1}) + "\n")
     record_digest(folder, "checkpoint")
     assert json_stage(tmp_path, "data/d/b.json", "data/d/dbs/0.json").returncode == 0
-    assert verify_file(tmp_path / "data" / "d" / "b.json")["inputs"] == ["data/d/dbs/0.json"]
+    assert verify_file(tmp_path / "data" / "d" / "b.json")["inputs"] == ["dbs/0.json"]  # dataset path
     (folder / "0.json").write_text(json.dumps({"n": 2}) + "\n")
     run = json_stage(tmp_path, "data/d/c.json", "data/d/dbs/0.json")
     assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr

@@ -5,14 +5,17 @@ that produced it, the parameters it used, the SHA-256 of each input, the package
 ``content_sha256``: the SHA-256 of the file's data (every byte before the Parquet footer) and of
 the rest of the record. The footer, which holds the record, is left out, so the digest does not
 depend on itself; the data pages do not depend on the footer, so the same inputs and parameters
-still give byte-identical files (no timestamps anywhere). :func:`read_parquet` and
+still give byte-identical files (no timestamps anywhere). The record also holds the artifact's
+path inside its dataset and the config values of the job that wrote it, so the digest binds the
+content to both (:mod:`landmarkdb.binding`). :func:`read_parquet` and
 :func:`read_provenance` check the digest before anything is used: a table changed after it was
 written stops the reader with a message that names the file and how to make it again.
 
 Every other artifact (JSON, HTML, PNG, CSV, a COLMAP database or model folder, an image folder)
 has a sidecar ``<name>.provenance.json`` beside it, written by :func:`record_digest` once the
-artifact is complete: the stage that made it and ``content_sha256``, the :func:`checksum` of the
-file or folder (Snakemake's directory marker aside). :func:`verify_file` checks it (``stage.run``
+artifact is complete: the stage that made it, its dataset path and job config, and
+``content_sha256``, the :func:`checksum` of the file or folder (Snakemake's directory marker
+aside) bound to those two. :func:`verify_file` checks it (``stage.run``
 does so for every input of a job before the job starts; the JSON readers of the report do it
 too), with the same message.
 """
@@ -36,10 +39,13 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .binding import artifact_key, current_job_config, input_ref, placed_at
 from .errors import InputError, shown
 
 PROVENANCE_KEY = b"landmarkdb"
 DIGEST_KEY = "content_sha256"
+ARTIFACT_KEY = "artifact"  # the artifact's own dataset key (binding.dataset_key)
+CONFIG_KEY = "config"  # the config values of the job that wrote it (binding.config_record)
 SIDECAR_SUFFIX = ".provenance.json"  # beside every artifact that is not Parquet
 # Snakemake adds this marker to a directory() output once its job is done: not part of the content
 _SNAKEMAKE_MARKER = ".snakemake_timestamp"
@@ -171,7 +177,7 @@ def provenance(stage: str, params: Mapping[str, Any], inputs: Mapping[str, str |
     return {
         "stage": stage,
         "params": json.loads(json.dumps(params, sort_keys=True, default=str)),
-        "inputs": {name: {"path": str(p), "sha256": checksum(p)} for name, p in sorted(inputs.items())},
+        "inputs": {name: {"path": input_ref(p), "sha256": checksum(p)} for name, p in sorted(inputs.items())},
         "versions": package_versions(),
     }
 
@@ -184,10 +190,17 @@ def write_parquet(
     params: Mapping[str, Any],
     inputs: Mapping[str, str | os.PathLike] | None = None,
     record: dict | None = None,
+    artifact: str | None = None,
 ) -> None:
-    """Write ``table`` atomically with provenance (``record`` if given, else built from the rest)."""
+    """Write ``table`` atomically with provenance (``record`` if given, else built from the rest),
+    bound to its dataset key (``artifact``, else :func:`binding.artifact_key` of ``path``) and to
+    the config values of the job writing it (:mod:`landmarkdb.binding`)."""
     prov = dict(record if record is not None else provenance(stage, params, inputs or {}))
     prov.pop(DIGEST_KEY, None)  # a record copied from another artifact (features_gather)
+    prov.pop(CONFIG_KEY, None)
+    prov[ARTIFACT_KEY] = artifact or artifact_key(path)
+    if current_job_config() is not None:
+        prov[CONFIG_KEY] = current_job_config()
     body = _draft_body_sha256(_with_record(table, prov))
     prov[DIGEST_KEY] = _digest(body, prov)
     with atomic_path(path) as tmp:
@@ -260,6 +273,18 @@ def _digest(body_sha256: Any, prov: Mapping[str, Any]) -> str:
     return h.hexdigest()
 
 
+def check_place(path: Path, record: Mapping[str, Any], where: str) -> None:
+    """The artifact's recorded dataset key fits the place it is read from, else an InputError:
+    it was swapped with another artifact, or copied or moved from elsewhere."""
+    recorded = record.get(ARTIFACT_KEY)
+    if not isinstance(recorded, str):
+        raise InputError(path, f"{where} records no artifact path (written by an older landmarkdb, "
+                               f"or edited); {regenerate_hint(path)}")
+    if not placed_at(recorded, path):
+        raise InputError(path, f"was made for path {shown(recorded, 200)}, not for this one (swapped with "
+                               f"another artifact, or copied from elsewhere); {regenerate_hint(path)}")
+
+
 def regenerate_hint(path: str | os.PathLike) -> str:
     """How to make an artifact of the pipeline again (a data/<dataset>/... path)."""
     parts = Path(path).parts
@@ -300,6 +325,7 @@ def verify(path: str | os.PathLike) -> dict | None:
     if _digest(_body_sha256(p), prov) != prov[DIGEST_KEY]:
         raise InputError(p, f"was modified after it was written (its content does not match the "
                             f"digest in its provenance); {regenerate_hint(p)}")
+    check_place(p, prov, "its provenance")
     _VERIFIED[key] = prov
     return prov
 
@@ -377,12 +403,21 @@ def record_digest(path: str | os.PathLike, stage: str, remake: str | None = None
     sidecar, byte for byte.
     """
     p = Path(path)
-    record = {"artifact": p.name, "stage": stage, DIGEST_KEY: checksum(p, (_SNAKEMAKE_MARKER,))}
+    record: dict[str, Any] = {ARTIFACT_KEY: artifact_key(p), "stage": stage}
     if inputs:
-        record["inputs"] = sorted(set(map(str, inputs)))
+        record["inputs"] = sorted(set(map(input_ref, inputs)))
     if remake is not None:
         record["remake"] = remake
+    if current_job_config() is not None:
+        record[CONFIG_KEY] = current_job_config()
+    record[DIGEST_KEY] = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,)), record)
     write_text(sidecar(p), json.dumps(record, indent=1, sort_keys=True) + "\n")
+
+
+def bound_digest(content: str, record: Mapping[str, Any]) -> str:
+    """A sidecar's digest: the content checksum bound to the artifact's key and job config."""
+    bound = {k: record.get(k) for k in (ARTIFACT_KEY, CONFIG_KEY)}
+    return hashlib.sha256(bytes.fromhex(content) + json.dumps(bound, sort_keys=True).encode()).hexdigest()
 
 
 def read_sidecar(path: str | os.PathLike) -> dict | None:
@@ -417,10 +452,12 @@ def verify_file(path: str | os.PathLike) -> dict | None:
     if not p.exists():
         raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {hint}")
     try:
-        found = checksum(p, (_SNAKEMAKE_MARKER,))
+        found = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,)), record)
     except OSError as exc:
         raise InputError(exc.filename or p, f"cannot be read: {os_reason(exc)}") from None
-    if found != record[DIGEST_KEY]:
+    if found == record[DIGEST_KEY]:
+        check_place(p, record, sidecar(p).name)
+    else:
         raise InputError(p, f"was modified after it was written (its content does not match the "
                             f"digest in {sidecar(p).name}); {hint}")
     return record

@@ -274,7 +274,8 @@ def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise:
         write_text(tmp / "poses.csv", poses_to_csv(poses))
         write_parquet(truth, tmp / "gt" / "cameras.parquet", stage="import_poses",
                       params={"format": fmt, "every": every, "noise": noise, "noise_m": noise_m,
-                              "noise_deg": noise_deg, "seed": seed}, inputs={})
+                              "noise_deg": noise_deg, "seed": seed}, inputs={},
+                      artifact="gt/cameras.parquet")
         try:
             read_dataset(tmp / "poses.csv", tmp / "camera.yaml", tmp / "images", 4, None, PositionGraph())
         except InputError as exc:  # name the dataset as it would have been, not the hidden folder

@@ -21,7 +21,8 @@ from pathlib import Path
 from typing import Any
 
 from . import logs
-from .artifacts import record_digest, sidecar, verify_file
+from .artifacts import record_digest, regenerate_hint, sidecar, verify, verify_file
+from .binding import config_mismatch, config_record, job_config
 from .errors import InputError
 
 WRITABLE = ("data", "reports")  # the folders of a project that stages write into
@@ -60,19 +61,26 @@ def _paths(files: Any) -> list[str]:
     return out
 
 
-def _verify_inputs(inputs: Iterable[str]) -> None:
-    """Check every non-Parquet input against its digest sidecar (Parquet readers check their own).
-    A file inside a folder artifact (a COLMAP component's database in the checkpoint's
-    ``colmap/databases``) is checked through the folder's sidecar."""
+def _verify_inputs(inputs: Iterable[str], config: dict | None) -> None:
+    """Check every input against its digest (sidecar or Parquet provenance), its place, and the
+    config values it was made with against ``config`` (the run's). A file inside a folder
+    artifact (a COLMAP component's database in the checkpoint's ``colmap/databases``) is checked
+    through the folder's sidecar."""
     checked: set[Path] = set()
     for path in dict.fromkeys(inputs):
         p = Path(path)
         if p.suffix == ".parquet":
-            continue
-        owner = next((q for q in (p, *(q for q in p.parents if q.name)) if sidecar(q).is_file()), p)
-        if owner not in checked:
-            checked.add(owner)
-            verify_file(owner)
+            owner, record = p, verify(p) if p.is_file() else None
+        else:
+            owner = next((q for q in (p, *(q for q in p.parents if q.name)) if sidecar(q).is_file()), p)
+            if owner in checked:
+                continue
+            record = verify_file(owner)
+        checked.add(owner)
+        mismatch = config_mismatch(record.get("config") or {}, config) if record and config else None
+        if mismatch:
+            raise InputError(owner, f"was {mismatch} (put in place of the current output?); "
+                                    f"{regenerate_hint(owner)}")
 
 
 def _drop_sidecars(outputs: Iterable[str]) -> None:
@@ -91,13 +99,17 @@ def run(snakemake: Any, main: Callable[[Any], None]) -> None:
     try:
         inputs, outputs = _paths(snakemake.input), _paths(snakemake.output)
         check_paths(inputs, outputs)
-        _verify_inputs(inputs)
+        config = getattr(snakemake, "config", None)
+        _verify_inputs(inputs, config)
         others = [o for o in outputs if Path(o).suffix != ".parquet"]
         _drop_sidecars(others)  # an old sidecar describes the old output
+        params = getattr(snakemake, "params", None)
+        made_with = config_record(params.items(), config) if params is not None and config else None
         try:
-            main(snakemake)
-            for path in others:
-                record_digest(path, getattr(snakemake, "rule", "stage"), inputs=inputs)
+            with job_config(made_with):
+                main(snakemake)
+                for path in others:
+                    record_digest(path, getattr(snakemake, "rule", "stage"), inputs=inputs)
         except BaseException:  # Snakemake removes the outputs of a failed job; their sidecars go too
             with contextlib.suppress(OSError):  # the job's own error is the one to report
                 _drop_sidecars(others)

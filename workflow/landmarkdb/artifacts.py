@@ -29,9 +29,10 @@ import json
 import os
 import platform
 import re
+import stat
 import struct
 import tempfile
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -65,20 +66,46 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def checksum(path: str | os.PathLike, skip: tuple[str, ...] = ()) -> str:
+def checksum(path: str | os.PathLike, skip: tuple[str, ...] = (), within: Sequence[Path] | None = None) -> str:
     """SHA-256 of a file, or of a directory's sorted relative paths and file contents (files
-    named in ``skip`` left out)."""
+    named in ``skip`` left out).
+
+    With ``within`` (folders, resolved) nothing outside them is read (the audit of a dataset
+    someone sent): every file, links followed, must resolve inside one of them and be a regular
+    file of at most MAX_READ_BYTES, else an InputError names it; nothing waits on a device or FIFO.
+    """
     p = Path(path)
     h = hashlib.sha256()
+    if within is not None:
+        check_readable(p, within)
     if p.is_dir():
-        for f in sorted(q for q in p.rglob("*") if q.is_file() and q.name not in skip):
+        files = (q for q in p.rglob("*") if q.name not in skip and (q.is_file() or within is not None
+                                                                     and not q.is_dir()))
+        for f in sorted(files):
             h.update(f.relative_to(p).as_posix().encode() + b"\0")
-            h.update(bytes.fromhex(checksum(f)))
+            h.update(bytes.fromhex(checksum(f, within=within)))
         return h.hexdigest()
     with open(p, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+MAX_READ_BYTES = 1 << 32  # the largest file the audit hashes (a COLMAP database is far smaller)
+
+
+def check_readable(p: Path, within: Sequence[Path]) -> None:
+    """``p`` resolves inside ``within`` and is a folder or a regular file of at most MAX_READ_BYTES."""
+    resolved = p.resolve()
+    if not any(resolved == w or w in resolved.parents for w in within):
+        raise InputError(p, f"leads outside the dataset (to {shown(str(resolved), 200)}): not read")
+    st = resolved.stat()
+    if stat.S_ISDIR(st.st_mode):
+        return
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(p, "is not a regular file (a device, FIFO or socket): not read")
+    if st.st_size > MAX_READ_BYTES:
+        raise InputError(p, f"is {st.st_size} bytes, more than the {MAX_READ_BYTES} the audit reads")
 
 
 def umask_mode(mode: int = 0o666) -> int:
@@ -437,14 +464,16 @@ def read_sidecar(path: str | os.PathLike) -> dict | None:
     return record
 
 
-def verify_file(path: str | os.PathLike) -> dict | None:
+def verify_file(path: str | os.PathLike, within: Sequence[Path] | None = None) -> dict | None:
     """The digest record of a non-Parquet artifact after checking its content against it; None
     for one without a sidecar (an input the user brought: taken as it is).
 
     A missing artifact whose sidecar is there, or a content that does not match, is an
-    InputError naming the file and how to make it again.
+    InputError naming the file and how to make it again. ``within``: as for :func:`checksum`.
     """
     p = Path(path)
+    if within is not None and sidecar(p).is_symlink():
+        check_readable(sidecar(p), within)
     record = read_sidecar(p)
     if record is None:
         return None
@@ -452,7 +481,7 @@ def verify_file(path: str | os.PathLike) -> dict | None:
     if not p.exists():
         raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {hint}")
     try:
-        found = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,)), record)
+        found = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,), within), record)
     except OSError as exc:
         raise InputError(exc.filename or p, f"cannot be read: {os_reason(exc)}") from None
     if found == record[DIGEST_KEY]:

@@ -28,7 +28,8 @@ _JOB: dict | None = None  # the config record of the running stage job (stage.ru
 def dataset_key(path: str | os.PathLike) -> str | None:
     """The path of ``path`` inside its dataset (module doc), or None outside any data/<d>/ or
     reports/<d>/ folder. A path below the working directory (a job's: the project root) is
-    taken from there; else the last data/ or reports/ folder of the path counts."""
+    taken from there; else the last data/ or reports/ folder of the path beside a Snakefile (or
+    the last one at all) counts."""
     absolute = Path(os.path.abspath(path))
     cwd = Path(os.getcwd())
     parts = absolute.relative_to(cwd).parts if cwd in absolute.parents else ()
@@ -37,7 +38,8 @@ def dataset_key(path: str | os.PathLike) -> str | None:
         starts = [i for i, part in enumerate(parts[:-2]) if part in TREES]
         if not starts:
             return None
-        parts = parts[starts[-1]:]
+        projects = [i for i in starts if (Path(*parts[:i]) / "Snakefile").is_file()]
+        parts = parts[(projects or starts)[-1]:]
     rest = PurePosixPath(*parts[2:]).as_posix()
     return rest if parts[0] == "data" else f"reports/{rest}"
 
@@ -59,11 +61,15 @@ def placed_at(recorded: str, path: str | os.PathLike) -> bool:
     return recorded == key if key is not None else PurePosixPath(recorded).name == Path(path).name
 
 
-def resolve(ref: str, dataset_dir: Path, reports_dir: Path) -> Path:
-    """The file a recorded input key names in the dataset ``dataset_dir`` (reports in ``reports_dir``)."""
-    if ref.startswith("reports/"):
-        return reports_dir / ref.removeprefix("reports/")
-    return dataset_dir / ref
+def resolve(ref: str, dataset_dir: Path, reports_dir: Path) -> Path | None:
+    """The file a recorded input key names in the dataset ``dataset_dir`` (reports in
+    ``reports_dir``); None for a key that is absolute or climbs out with ``..`` (not a key)."""
+    parts = PurePosixPath(ref).parts
+    if not parts or PurePosixPath(ref).is_absolute() or ".." in parts or "\0" in ref:
+        return None
+    if parts[0] == "reports":
+        return reports_dir.joinpath(*parts[1:])
+    return dataset_dir.joinpath(*parts)
 
 
 # --- config ------------------------------------------------------------------------------------

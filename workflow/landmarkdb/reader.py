@@ -36,6 +36,7 @@ INT32 = (-(2**31), 2**31 - 1)
 MAX_MAGNITUDE = 1e6  # largest |value| of a number in a user table (metres, degrees, pixels)
 MAX_TEXT_BYTES = 256 * 1024 * 1024  # a text table larger than this is not one of ours
 MAX_YAML_NODES = 1000
+NAME_MAX = 255  # bytes of a file name (Linux, macOS, Windows)
 
 
 def read_text(path: str | os.PathLike, max_bytes: int = MAX_TEXT_BYTES) -> str:
@@ -165,14 +166,15 @@ def member(folder: str | os.PathLike, name: str, source: str | os.PathLike, wher
     """``folder / name`` for a file name read from ``source`` (``where``: its line and column).
 
     The name must be a plain file name inside ``folder``: not absolute, no folder separator,
-    not ``.`` or ``..``, no NUL; anything else would let a table reach a file outside its own
-    folder. (A file in ``folder`` may itself be a link, as ``--symlink`` imports make.)
+    not ``.`` or ``..``, no NUL, at most NAME_MAX bytes; anything else would let a table reach a
+    file outside its own folder. (A file in ``folder`` may itself be a link, as ``--symlink``
+    imports make.)
     """
     bad = (not name or name in (".", "..") or "/" in name or "\\" in name or "\0" in name
-           or os.path.isabs(name))
+           or os.path.isabs(name) or len(os.fsencode(name)) > NAME_MAX)
     if bad:
         raise InputError(source, f"{where}: {shown(name)} is not a plain file name inside "
-                                 f"{Path(folder)}/ (no folders, no '..')")
+                                 f"{Path(folder)}/ (no folders, no '..', at most {NAME_MAX} bytes)")
     return Path(folder) / name
 
 

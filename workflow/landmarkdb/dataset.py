@@ -21,7 +21,7 @@ import yaml
 from .camera import Camera
 from .errors import InputError, shown
 from .pose_graph import PositionGraph, pose_adjacency, snap_to_grid
-from .reader import (Column, csv_columns, csv_rows, load_bounded_yaml, member, parse_columns,  # noqa: F401
+from .reader import (MAX_MAGNITUDE, Column, csv_columns, csv_rows, load_bounded_yaml, member, parse_columns,  # noqa: F401
                      read_text, unique_rows)  # (Column, csv_columns, read_text: re-exported for callers)
 
 POSES_COLUMNS = ("image", "pose", "grid_i", "grid_j", "x", "y", "yaw_deg")
@@ -241,6 +241,8 @@ def read_camera(path: str | os.PathLike) -> Camera:
             raise InputError(p, f"key '{key}' must be finite, got {shown(v)}")
         if key in ("width", "height", "fx", "fy") and v <= 0:
             raise InputError(p, f"key '{key}' must be positive, got {shown(v)}")
+        if key in ("fx", "fy") and v > MAX_MAGNITUDE:
+            raise InputError(p, f"key '{key}' = {shown(v)} is out of range (at most {MAX_MAGNITUDE:g} px)")
         vals[key] = v
     for key in ("width", "height"):
         if int(vals[key]) != vals[key] or vals[key] > MAX_IMAGE_SIDE:

@@ -137,7 +137,8 @@ def test_a_rig_yaml_with_another_key_is_refused(recording):
         read_recording(recording)
 
 
-def test_a_trajectory_folder_the_rules_cannot_name_is_refused_with_a_message(tmp_path, tiny_preset):
+@pytest.mark.slow
+def test_a_trajectory_folder_the_rules_cannot_name_is_refused_with_a_message(tmp_path):
     """walk_a: its tables would be named mcl-..._walk_a, which the trajectory wildcard cannot match."""
     from conftest import copy_workflow
 
@@ -386,3 +387,50 @@ def test_audit_command_exits_2_with_one_message_on_a_folder_that_is_not_a_datase
                          text=True, timeout=60)
     assert run.returncode == 2 and "Traceback" not in run.stderr
     assert run.stderr.startswith("error: ") and "not a dataset folder" in run.stderr
+
+
+# --- end to end, on a copy of the room-tiny run ------------------------------------------------------
+def audit_lines(root: Path, dataset: str = "room-tiny", *overlays: str) -> tuple[int, dict[str, str], str]:
+    run = subprocess.run([sys.executable, "-m", "landmarkdb.audit", f"data/{dataset}", *(
+        ["--configfile", *overlays] if overlays else [])], cwd=root, capture_output=True, text=True, timeout=900)
+    lines = {line.split()[1]: line for line in run.stdout.splitlines()[:-1]}
+    return run.returncode, lines, run.stdout + run.stderr
+
+
+def swap(a: Path, b: Path) -> None:
+    tmp = a.with_name(a.name + ".swap")
+    os.rename(a, tmp)
+    os.rename(b, a)
+    os.rename(tmp, b)
+
+
+def test_overlays_a_copied_dataset_and_swapped_tables_of_a_run(tiny_run, tmp_path):
+    root = Path(shutil.copytree(tiny_run, tmp_path / "repo", symlinks=True))
+    d = root / "data" / "room-tiny"
+    (root / "one.yaml").write_text(yaml.safe_dump({"filter": {"min_poses": 2}}))
+    (root / "two.yaml").write_text(yaml.safe_dump({"poses": {"seed": 0}}))
+    code, _, out = audit_lines(root, "room-tiny", "one.yaml", "two.yaml")  # the last overlay does not hide the first
+    assert code == 1 and "filter.min_poses" in out and "missing" not in out.splitlines()[-1], out[-2000:]
+
+    # a copied dataset audits its own files, not the original's
+    shutil.copytree(d, root / "data" / "copy", symlinks=True)
+    shutil.copytree(root / "reports" / "room-tiny", root / "reports" / "copy", symlinks=True)
+    camera, st = (d / "camera.yaml").read_text(), (d / "camera.yaml").stat()
+    (d / "camera.yaml").write_text(camera + "# edited\n")
+    code, _, out = audit_lines(root, "copy")
+    assert code == 0 and out.splitlines()[-1].endswith("all ok"), out[-3000:]
+    (d / "camera.yaml").write_text(camera)
+    os.utime(d / "camera.yaml", ns=(st.st_atime_ns, st.st_mtime_ns))
+
+    # two swapped mapper tables, mtimes kept
+    for name in ("colmap_incremental.parquet", "colmap_global.parquet"):
+        os.utime(d / "poses" / name, (1e9, 1e9))
+    swap(d / "poses" / "colmap_incremental.parquet", d / "poses" / "colmap_global.parquet")
+    code, lines, out = audit_lines(root)
+    assert code == 1
+    assert "modified" in lines["data/room-tiny/poses/colmap_global.parquet"]
+    assert "was made for path 'poses/colmap_incremental.parquet'" in lines["data/room-tiny/poses/colmap_global.parquet"]
+    run = snakemake(root, "--cores", "2", "--forcerun", "data/room-tiny/poses.parquet", "--until",
+                    "data/room-tiny/poses.parquet", "--config", "dataset=room-tiny")
+    assert run.returncode != 0 and "Traceback" not in run.stderr
+    assert "was made for path 'poses/colmap_" in run.stderr and not (d / "poses.parquet").exists()

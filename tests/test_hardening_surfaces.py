@@ -127,7 +127,16 @@ def test_a_frame_without_images_names_the_user_files(recording):
     read_recording(recording)
     lines = (recording / "images.csv").read_text().splitlines()
     (recording / "images.csv").write_text("\n".join(lines[:5] + lines[7:]) + "\n")  # frame 2 gone
+    for name in ("f2_c0.png", "f2_c1.png"):
+        (recording / "images" / name).unlink()
     with pytest.raises(InputError, match=r"frames.csv: line 4: frame 2 has no image in .*images.csv"):
+        read_recording(recording)
+
+
+def test_an_image_that_images_csv_does_not_list_is_named(recording):
+    lines = (recording / "images.csv").read_text().splitlines()
+    (recording / "images.csv").write_text("\n".join(lines[:-1]) + "\n")  # f3_c1.png unlisted
+    with pytest.raises(InputError, match=r"walk/images/f3_c1.png: is not listed in .*walk/images.csv"):
         read_recording(recording)
 
 

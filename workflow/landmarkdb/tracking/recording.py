@@ -138,7 +138,7 @@ def read_recording(folder: str | os.PathLike) -> Recording:
     Every file is read by :mod:`landmarkdb.reader` (UTF-8 with or without BOM, true line numbers
     after blank lines, numbers finite and bounded, integers range-checked, echoed values capped,
     bounded YAML). images.csv names each image once, each (frame, camera) once, only plain file
-    names of ``images/``, and gives every frame of frames.csv at least one image.
+    names of ``images/`` and every file there, and gives every frame of frames.csv at least one image.
     """
     root = Path(folder)
     height, offsets = read_rig(root / "rig.yaml")
@@ -161,6 +161,8 @@ def read_recording(folder: str | os.PathLike) -> Recording:
 
     ipath = root / "images.csv"
     data, ilines = csv_columns(ipath, _IMAGE_FIELDS)
+    if not (root / "images").is_dir():
+        raise InputError(root / "images", "images folder not found")
     for n, name, frame, cam in zip(ilines, data["image"], data["frame"], data["camera"]):
         if frame >= len(lines):
             raise InputError(ipath, f"line {n}: frame {frame} is not in {fpath}")
@@ -170,6 +172,10 @@ def read_recording(folder: str | os.PathLike) -> Recording:
             raise InputError(ipath, f"line {n}: image {shown(name)} is not in {root / 'images'}")
     unique_rows(ipath, ilines, data["image"], "image")
     unique_rows(ipath, ilines, zip(data["frame"], data["camera"]), "(frame, camera)")
+    extra = sorted({f.name for f in (root / "images").iterdir() if not f.name.startswith(".")} - set(data["image"]))
+    if extra:  # its features would be matched to no frame
+        raise InputError(root / "images" / extra[0], f"is not listed in {ipath}"
+                         + (f" (and {len(extra) - 1} more files)" if len(extra) > 1 else ""))
     shown_frames = set(data["frame"])
     lacking = [f for f in range(len(lines)) if f not in shown_frames]
     if lacking:

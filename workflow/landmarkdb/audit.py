@@ -132,6 +132,7 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
     reports = (root / "reports" / name).resolve()
     within = [ds, reports]
     entries: dict[str, Entry] = {}
+    hashes: dict[Path, str | Exception] = {}
     scope = (f"data/{name}/", f"reports/{name}/")
     for path, (state, inputs) in snakemake_summary(root, name, overlays).items():
         if not path.startswith(scope) or state == "removed temp file":
@@ -161,11 +162,15 @@ def audit(dataset_dir: str | Path, overlays: list[str] | None = None) -> dict[st
             if not os.path.lexists(p):
                 e.mark("stale", f"input {key} ({rec['path']}) is gone")
                 continue
-            try:
-                changed = checksum(p, within=within) != rec.get("sha256")
-            except (InputError, OSError) as exc:
-                e.mark("stale", f"input {key}: {str(exc).split(': ', 1)[-1]}")
+            if p not in hashes:  # each input hashed once (the images feed many artifacts)
+                try:
+                    hashes[p] = checksum(p, within=within)
+                except (InputError, OSError) as exc:
+                    hashes[p] = exc
+            if isinstance(hashes[p], Exception):
+                e.mark("stale", f"input {key}: {str(hashes[p]).split(': ', 1)[-1]}")
                 continue
+            changed = hashes[p] != rec.get("sha256")
             if changed:
                 e.mark("stale", f"input {key} ({rec['path']}) changed since it was made")
     _check_sidecars(entries, root, [ds, reports], config)

@@ -350,6 +350,8 @@ def test_audit_honours_every_overlay_in_order(project):
     assert config == {"filter": {"min_poses": 4, "block": 3}, "x": 1, "dataset": "d"}  # deep merge
     assert {s for s, _ in statuses(project, overlays=["a.yaml", "b.yaml"]).values()} == {"ok"}
     assert statuses(project, overlays=["b.yaml", "a.yaml"])["data/d/visibility_filtered.parquet"][0] == "stale"
+    assert audit_mod.main(["data/d", "--configfile", "a.yaml", "b.yaml"]) == 0  # as snakemake takes them
+    assert audit_mod.main(["data/d", "--configfile", "b.yaml", "--configfile", "a.yaml"]) == 1
     command = audit_mod.summary_command("d", ["a.yaml", "b.yaml"])
     assert command[command.index("--configfile"):] == ["--configfile", "a.yaml", "b.yaml"]  # one flag
 

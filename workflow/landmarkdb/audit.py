@@ -252,8 +252,9 @@ def _propagate(entries: dict[str, Entry]) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m landmarkdb.audit", description=__doc__.split("\n")[0])
     ap.add_argument("dataset_dir", help="a dataset folder of a project, e.g. data/room")
-    ap.add_argument("--configfile", action="append", default=[],
-                    help="config overlays the run used (as snakemake --configfile), relative to the project")
+    ap.add_argument("--configfile", "--configfiles", nargs="+", action="extend", default=[],
+                    help="config overlays the run used, in its order (as snakemake --configfile: "
+                         "one flag with several files, or the flag repeated), relative to the project")
     args = ap.parse_args(argv)
     try:
         entries = audit(args.dataset_dir, args.configfile)

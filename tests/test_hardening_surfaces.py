@@ -433,9 +433,7 @@ def test_overlays_a_copied_dataset_and_swapped_tables_of_a_run(tiny_run, tmp_pat
     (d / "camera.yaml").write_text(camera)
     os.utime(d / "camera.yaml", ns=(st.st_atime_ns, st.st_mtime_ns))
 
-    # two swapped mapper tables, mtimes kept
-    for name in ("colmap_incremental.parquet", "colmap_global.parquet"):
-        os.utime(d / "poses" / name, (1e9, 1e9))
+    # two swapped mapper tables, each keeping its mtime (so Snakemake makes neither again)
     swap(d / "poses" / "colmap_incremental.parquet", d / "poses" / "colmap_global.parquet")
     code, lines, out = audit_lines(root)
     assert code == 1

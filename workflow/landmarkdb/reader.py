@@ -149,7 +149,8 @@ def value(p: Path, where: str, c: Column, text: str | None):
 def in_bounds(p: Path, where: str, v, low: float, high: float):
     """``v`` if ``low <= v <= high``, else an InputError naming ``where``."""
     if not low <= v <= high:
-        raise InputError(p, f"{where} = {shown(v)} is out of range ({low:g}..{high:g})")
+        lo, hi = (f"{b}" if isinstance(b, int) else f"{b:g}" for b in (low, high))
+        raise InputError(p, f"{where} = {shown(v)} is out of range ({lo}..{hi})")
     return v
 
 

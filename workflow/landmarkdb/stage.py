@@ -4,8 +4,10 @@ A stage script reads its inputs with :func:`artifacts.read_parquet` (or ``read_p
 which verify each artifact's content digest, and writes with :func:`artifacts.write_parquet` /
 ``write_text`` / ``atomic_path``, which are atomic, record the digest and honour the umask; then
 ``stage.run(snakemake, main)`` is all the rest: every input and output path is checked to stay
-inside the project's folders first, every input that is not Parquet is checked against its digest
-sidecar, each output that is not Parquet gets its sidecar once the job has written it
+inside the project's folders first, every input is checked against its digest (sidecar or Parquet
+provenance), its place in the dataset and the config values it was made with (a replayed output of
+another parameter value is refused: :mod:`binding`), every output records the config values of the
+job's params, each output that is not Parquet gets its sidecar once the job has written it
 (:func:`artifacts.record_digest`), and any user error (bad input, a modified artifact, a file
 system error) ends as one message naming the file, exit status 1, no traceback.
 """

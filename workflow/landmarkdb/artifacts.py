@@ -5,14 +5,17 @@ that produced it, the parameters it used, the SHA-256 of each input, the package
 ``content_sha256``: the SHA-256 of the file's data (every byte before the Parquet footer) and of
 the rest of the record. The footer, which holds the record, is left out, so the digest does not
 depend on itself; the data pages do not depend on the footer, so the same inputs and parameters
-still give byte-identical files (no timestamps anywhere). :func:`read_parquet` and
+still give byte-identical files (no timestamps anywhere). The record also holds the artifact's
+path inside its dataset and the config values of the job that wrote it, so the digest binds the
+content to both (:mod:`landmarkdb.binding`). :func:`read_parquet` and
 :func:`read_provenance` check the digest before anything is used: a table changed after it was
 written stops the reader with a message that names the file and how to make it again.
 
 Every other artifact (JSON, HTML, PNG, CSV, a COLMAP database or model folder, an image folder)
 has a sidecar ``<name>.provenance.json`` beside it, written by :func:`record_digest` once the
-artifact is complete: the stage that made it and ``content_sha256``, the :func:`checksum` of the
-file or folder (Snakemake's directory marker aside). :func:`verify_file` checks it (``stage.run``
+artifact is complete: the stage that made it, its dataset path and job config, and
+``content_sha256``, the :func:`checksum` of the file or folder (Snakemake's directory marker
+aside) bound to those two. :func:`verify_file` checks it (``stage.run``
 does so for every input of a job before the job starts; the JSON readers of the report do it
 too), with the same message.
 """
@@ -26,9 +29,10 @@ import json
 import os
 import platform
 import re
+import stat
 import struct
 import tempfile
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -36,10 +40,13 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from .binding import artifact_key, current_job_config, input_ref, placed_at
 from .errors import InputError, shown
 
 PROVENANCE_KEY = b"landmarkdb"
 DIGEST_KEY = "content_sha256"
+ARTIFACT_KEY = "artifact"  # the artifact's own dataset key (binding.dataset_key)
+CONFIG_KEY = "config"  # the config values of the job that wrote it (binding.config_record)
 SIDECAR_SUFFIX = ".provenance.json"  # beside every artifact that is not Parquet
 # Snakemake adds this marker to a directory() output once its job is done: not part of the content
 _SNAKEMAKE_MARKER = ".snakemake_timestamp"
@@ -59,20 +66,46 @@ def package_versions() -> dict[str, str]:
     return out
 
 
-def checksum(path: str | os.PathLike, skip: tuple[str, ...] = ()) -> str:
+def checksum(path: str | os.PathLike, skip: tuple[str, ...] = (), within: Sequence[Path] | None = None) -> str:
     """SHA-256 of a file, or of a directory's sorted relative paths and file contents (files
-    named in ``skip`` left out)."""
+    named in ``skip`` left out).
+
+    With ``within`` (folders, resolved) nothing outside them is read (the audit of a dataset
+    someone sent): every file, links followed, must resolve inside one of them and be a regular
+    file of at most MAX_READ_BYTES, else an InputError names it; nothing waits on a device or FIFO.
+    """
     p = Path(path)
     h = hashlib.sha256()
+    if within is not None:
+        check_readable(p, within)
     if p.is_dir():
-        for f in sorted(q for q in p.rglob("*") if q.is_file() and q.name not in skip):
+        files = (q for q in p.rglob("*") if q.name not in skip and (q.is_file() or within is not None
+                                                                     and not q.is_dir()))
+        for f in sorted(files):
             h.update(f.relative_to(p).as_posix().encode() + b"\0")
-            h.update(bytes.fromhex(checksum(f)))
+            h.update(bytes.fromhex(checksum(f, within=within)))
         return h.hexdigest()
     with open(p, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
     return h.hexdigest()
+
+
+MAX_READ_BYTES = 1 << 32  # the largest file the audit hashes (a COLMAP database is far smaller)
+
+
+def check_readable(p: Path, within: Sequence[Path]) -> None:
+    """``p`` resolves inside ``within`` and is a folder or a regular file of at most MAX_READ_BYTES."""
+    resolved = p.resolve()
+    if not any(resolved == w or w in resolved.parents for w in within):
+        raise InputError(p, f"leads outside the dataset (to {shown(str(resolved), 200)}): not read")
+    st = resolved.stat()
+    if stat.S_ISDIR(st.st_mode):
+        return
+    if not stat.S_ISREG(st.st_mode):
+        raise InputError(p, "is not a regular file (a device, FIFO or socket): not read")
+    if st.st_size > MAX_READ_BYTES:
+        raise InputError(p, f"is {st.st_size} bytes, more than the {MAX_READ_BYTES} the audit reads")
 
 
 def umask_mode(mode: int = 0o666) -> int:
@@ -172,7 +205,7 @@ def provenance(stage: str, params: Mapping[str, Any], inputs: Mapping[str, str |
     return {
         "stage": stage,
         "params": json.loads(json.dumps(params, sort_keys=True, default=str)),
-        "inputs": {name: {"path": str(p), "sha256": checksum(p)} for name, p in sorted(inputs.items())},
+        "inputs": {name: {"path": input_ref(p), "sha256": checksum(p)} for name, p in sorted(inputs.items())},
         "versions": package_versions(),
     }
 
@@ -185,10 +218,17 @@ def write_parquet(
     params: Mapping[str, Any],
     inputs: Mapping[str, str | os.PathLike] | None = None,
     record: dict | None = None,
+    artifact: str | None = None,
 ) -> None:
-    """Write ``table`` atomically with provenance (``record`` if given, else built from the rest)."""
+    """Write ``table`` atomically with provenance (``record`` if given, else built from the rest),
+    bound to its dataset key (``artifact``, else :func:`binding.artifact_key` of ``path``) and to
+    the config values of the job writing it (:mod:`landmarkdb.binding`)."""
     prov = dict(record if record is not None else provenance(stage, params, inputs or {}))
     prov.pop(DIGEST_KEY, None)  # a record copied from another artifact (features_gather)
+    prov.pop(CONFIG_KEY, None)
+    prov[ARTIFACT_KEY] = artifact or artifact_key(path)
+    if current_job_config() is not None:
+        prov[CONFIG_KEY] = current_job_config()
     body = _draft_body_sha256(_with_record(table, prov))
     prov[DIGEST_KEY] = _digest(body, prov)
     with atomic_path(path) as tmp:
@@ -261,6 +301,18 @@ def _digest(body_sha256: Any, prov: Mapping[str, Any]) -> str:
     return h.hexdigest()
 
 
+def check_place(path: Path, record: Mapping[str, Any], where: str) -> None:
+    """The artifact's recorded dataset key fits the place it is read from, else an InputError:
+    it was swapped with another artifact, or copied or moved from elsewhere."""
+    recorded = record.get(ARTIFACT_KEY)
+    if not isinstance(recorded, str):
+        raise InputError(path, f"{where} records no artifact path (written by an older landmarkdb, "
+                               f"or edited); {regenerate_hint(path)}")
+    if not placed_at(recorded, path):
+        raise InputError(path, f"was made for path {shown(recorded, 200)}, not for this one (swapped with "
+                               f"another artifact, or copied from elsewhere); {regenerate_hint(path)}")
+
+
 def regenerate_hint(path: str | os.PathLike) -> str:
     """How to make an artifact of the pipeline again (a data/<dataset>/... path)."""
     parts = Path(path).parts
@@ -301,6 +353,7 @@ def verify(path: str | os.PathLike) -> dict | None:
     if _digest(_body_sha256(p), prov) != prov[DIGEST_KEY]:
         raise InputError(p, f"was modified after it was written (its content does not match the "
                             f"digest in its provenance); {regenerate_hint(p)}")
+    check_place(p, prov, "its provenance")
     _VERIFIED[key] = prov
     return prov
 
@@ -378,12 +431,21 @@ def record_digest(path: str | os.PathLike, stage: str, remake: str | None = None
     sidecar, byte for byte.
     """
     p = Path(path)
-    record = {"artifact": p.name, "stage": stage, DIGEST_KEY: checksum(p, (_SNAKEMAKE_MARKER,))}
+    record: dict[str, Any] = {ARTIFACT_KEY: artifact_key(p), "stage": stage}
     if inputs:
-        record["inputs"] = sorted(set(map(str, inputs)))
+        record["inputs"] = sorted(set(map(input_ref, inputs)))
     if remake is not None:
         record["remake"] = remake
+    if current_job_config() is not None:
+        record[CONFIG_KEY] = current_job_config()
+    record[DIGEST_KEY] = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,)), record)
     write_text(sidecar(p), json.dumps(record, indent=1, sort_keys=True) + "\n")
+
+
+def bound_digest(content: str, record: Mapping[str, Any]) -> str:
+    """A sidecar's digest: the content checksum bound to the artifact's key and job config."""
+    bound = {k: record.get(k) for k in (ARTIFACT_KEY, CONFIG_KEY)}
+    return hashlib.sha256(bytes.fromhex(content) + json.dumps(bound, sort_keys=True).encode()).hexdigest()
 
 
 def read_sidecar(path: str | os.PathLike) -> dict | None:
@@ -403,14 +465,16 @@ def read_sidecar(path: str | os.PathLike) -> dict | None:
     return record
 
 
-def verify_file(path: str | os.PathLike) -> dict | None:
+def verify_file(path: str | os.PathLike, within: Sequence[Path] | None = None) -> dict | None:
     """The digest record of a non-Parquet artifact after checking its content against it; None
     for one without a sidecar (an input the user brought: taken as it is).
 
     A missing artifact whose sidecar is there, or a content that does not match, is an
-    InputError naming the file and how to make it again.
+    InputError naming the file and how to make it again. ``within``: as for :func:`checksum`.
     """
     p = Path(path)
+    if within is not None and sidecar(p).is_symlink():
+        check_readable(sidecar(p), within)
     record = read_sidecar(p)
     if record is None:
         return None
@@ -418,10 +482,12 @@ def verify_file(path: str | os.PathLike) -> dict | None:
     if not p.exists():
         raise InputError(p, f"not found (its digest record {sidecar(p).name} is); {hint}")
     try:
-        found = checksum(p, (_SNAKEMAKE_MARKER,))
+        found = bound_digest(checksum(p, (_SNAKEMAKE_MARKER,), within), record)
     except OSError as exc:
         raise InputError(exc.filename or p, f"cannot be read: {os_reason(exc)}") from None
-    if found != record[DIGEST_KEY]:
+    if found == record[DIGEST_KEY]:
+        check_place(p, record, sidecar(p).name)
+    else:
         raise InputError(p, f"was modified after it was written (its content does not match the "
                             f"digest in {sidecar(p).name}); {hint}")
     return record

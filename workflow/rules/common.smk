@@ -7,6 +7,7 @@ from snakemake.utils import validate
 
 from landmarkdb.config import validate_config
 from landmarkdb.dataset import has_grid_indices
+from landmarkdb.errors import InputError
 from landmarkdb.pose_graph import position_graph_settings
 from landmarkdb.render.presets import preset_problems
 
@@ -316,6 +317,9 @@ def dataset_tracking(wildcards):
     trajectories must not rerun this dataset's jobs."""
     own = TRK["trajectories"].get(wildcards.dataset)
     return {**TRK, "trajectories": {wildcards.dataset: own} if own is not None else {}}
+
+
+TRAJECTORY_NAME = r"[A-Za-z0-9-]+"  # the wildcard `trajectory` of rules/tracking.smk
 TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
 TRACK_CAMERAS = ["rig", "forward"]
 
@@ -325,7 +329,16 @@ def trajectories(dataset):
     if is_preset(dataset):
         return list(TRK["trajectories"].get(dataset, {}).get("frames", {}))
     root = Path(f"data/{dataset}/trajectories")
-    return sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
+    names = sorted(p.name for p in root.iterdir() if (p / "frames.csv").is_file()) if root.is_dir() else []
+    for name in names:
+        if not re.fullmatch(TRAJECTORY_NAME, name):
+            fixed = re.sub(r"[^A-Za-z0-9-]", "-", name)
+            raise InputError(
+                root / name,
+                "a trajectory folder's name may hold only letters, digits and '-' (its tables are "
+                f"named <method>_<trajectory>): rename it, e.g. to {fixed}",
+            )
+    return names
 
 
 def tracking_outputs(dataset):

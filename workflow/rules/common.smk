@@ -219,6 +219,8 @@ LOC = config["localize"]
 LOCALIZER = {
     k: LOC[k] for k in ("descriptors", "seed", "ilp_node_limit", "localizer")
 }  # what shapes an estimate
+
+
 def dataset_queries(wildcards):
     """The query section with only this dataset's counts: adding another preset must not
     re-render this dataset's queries."""
@@ -227,12 +229,19 @@ def dataset_queries(wildcards):
 
 
 SETTING_METHODS = (  # the per-query tables of one localize_setting job (landmarkdb.localize.runs)
-    "regions", "online", "flat", "kcover", "random", "ilp", "kcover-online", "full-online",
+    "regions",
+    "online",
+    "flat",
+    "kcover",
+    "random",
+    "ilp",
+    "kcover-online",
+    "full-online",
 )
 
 
 def output_key(method):
-    """The rule output name of a method's table (an identifier: kcover-online -> kcover_online)."""
+    """The output name of a method's table in its job (an identifier: kcover-online -> kcover_online)."""
     return method.replace("-", "_")
 
 
@@ -253,9 +262,7 @@ def localization_outputs(dataset):
     if not has_queries(dataset):
         return []
     root = f"data/{dataset}/localization"
-    methods = ["full", "nearest"] + [
-        f"{m}_{s}" for s in LOCALIZED_SETTINGS for m in SETTING_METHODS
-    ]
+    methods = ["full", "nearest"] + [f"{m}_{s}" for s in LOCALIZED_SETTINGS for m in SETTING_METHODS]
     return [f"{root}/{m}.parquet" for m in methods]
 
 

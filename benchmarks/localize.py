@@ -103,7 +103,8 @@ def run_one(db: LandmarkDatabase, method: str, queries, query_list, rig: np.ndar
                            queries.truth_xy[rig], queries.truth_yaw_deg[rig])
     ok = hits(np.array([x.success for x in e]), pos, yaw, 0.25, 2.0)
     return {"descriptors": db.n_descriptors, "searched_mean": float(np.mean(searched)),
-            "kib_touched_mean": float(np.mean(touched)) / 1024, "cpu_ms_mean": 1e3 * float(np.mean(cpu)),
+            "searched_median": float(np.median(searched)), "kib_touched_mean": float(np.mean(touched)) / 1024,
+            "kib_touched_median": float(np.median(touched)) / 1024, "cpu_ms_mean": 1e3 * float(np.mean(cpu)),
             "cpu_ms_median": 1e3 * float(np.median(cpu)), "recall": float(ok.mean())}
 
 

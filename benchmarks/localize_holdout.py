@@ -25,9 +25,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import yaml
 
-from landmarkdb.dataset import read_camera, read_poses
+from landmarkdb.dataset import read_camera, read_poses, unique_poses
 from landmarkdb.landmarks import LANDMARKS_SCHEMA, member_rows, observations
-from landmarkdb.localize import (LocalizeParams, Query, full_database, image_poses, k_cover,
+from landmarkdb.localize import (LocalizeParams, Prior, Query, full_database, image_poses, k_cover,
                                  localize_full, localize_regions, nearest_pose, random_subset,
                                  region_database, subset, summarization_ilp, visibility_rows)
 from landmarkdb.localize.points import PointParams, triangulate
@@ -95,7 +95,6 @@ def main() -> None:
     ap.add_argument("--solver", default="planar")
     ap.add_argument("--descriptors", nargs="+", default=["representative", "members"])
     ap.add_argument("--ilp-node-limit", type=int, default=10000)
-    ap.add_argument("--refine-all", action="store_true", help="LocalizeParams.refine_with_all_matches")
     args = ap.parse_args()
     d = args.data
     camera = read_camera(d / "camera.yaml")
@@ -117,8 +116,7 @@ def main() -> None:
     print(f"held-out poses: {len(held)}; members kept {obs.num_rows}; points {points.num_rows} "
           f"({time.perf_counter() - t0:.1f} s)")
     queries = _queries(features, cams, held)
-    params = LocalizeParams(**{**CONFIG["localize"]["localizer"], "solver": args.solver,
-                               "refine_with_all_matches": args.refine_all})
+    params = LocalizeParams(**{**CONFIG["localize"]["localizer"], "solver": args.solver})
     print(params)
     full = full_database(points, obs)
     ip = image_poses(full, poses)
@@ -139,9 +137,9 @@ def main() -> None:
         vis_pose, vis_cls = visibility_rows(obs, full)
         for s in [s for s in args.settings if s != "none"]:
             regions = pq.read_table(d / "regions" / f"{s}.parquet")
-            prior = _prior_regions(regions, held + 1)  # a region of the next grid pose
+            prior = _next_pose_priors(poses, held + 1)  # the position of the next grid pose
             for desc in args.descriptors:
-                rdb = region_database(LANDMARKS_SCHEMA.empty_table(), regions, points, obs, desc, s)
+                rdb = region_database(LANDMARKS_SCHEMA.empty_table(), regions, points, obs, poses, desc, s)
                 run(f"regions {s} {desc}", rdb, lambda db, q, r: localize_regions(db, q, camera, 1.0, params, r))
                 ests = [localize_regions(rdb, q, camera, 1.0, params, np.random.default_rng(i), p)
                         for i, (q, p) in enumerate(zip(qs, prior))]
@@ -158,15 +156,11 @@ def main() -> None:
                         lambda db, q, r: localize_full(db, q, camera, 1.0, params, r))
 
 
-def _prior_regions(regions: pa.Table, poses: np.ndarray) -> list[int]:
-    """Per pose the lowest-numbered region containing it (dense 0..R-1 ids), or -1."""
-    ids = np.unique(np.asarray(regions.column("region")))
-    reg, pose = np.asarray(regions.column("region")), np.asarray(regions.column("pose"))
-    out = []
-    for p in poses:
-        hit = reg[pose == p]
-        out.append(int(np.searchsorted(ids, hit.min())) if len(hit) else -1)
-    return out
+def _next_pose_priors(poses: pa.Table, ids: np.ndarray) -> list[Prior | None]:
+    """Per pose id its nominal position as an on-line :class:`Prior` (None if there is no such pose)."""
+    up = unique_poses(poses)
+    at = {int(p): (float(x), float(y)) for p, x, y in zip(up["pose"], up["x"], up["y"])}
+    return [Prior(*at[int(p)], np.nan) if int(p) in at else None for p in ids]
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Scale benchmark (issue 17): how each stage grows from `room` (1,200 images) to `room-large`
+"""Scale benchmark: how each stage grows from `room` (1,200 images) to `room-large`
 (the room at 4x the thesis's area: 48 x 24 poses x 4 headings = 4,608 images), and what the whole
 run would take on 2 cores, on 32 workers and for a 10,000-pose building.
 

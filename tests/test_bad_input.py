@@ -182,7 +182,7 @@ def short_descriptors(t: pa.Table) -> pa.Table:
     return t.set_column(t.column_names.index("descriptor"), "descriptor", col)
 
 
-# --- hardening (issue 11): encodings, bounded parsing, contradictions, links, tampering ---------
+# --- hardening: encodings, bounded parsing, contradictions, links, tampering ---------
 def latin1_poses(d: Path) -> None:
     p = d / "poses.csv"
     lines = p.read_text().splitlines()
@@ -314,7 +314,7 @@ CASES = {
                                     "visibility_filtered.parquet",
                                     ("visibility.parquet: column 'pose' holds ids that are not in "
                                      "poses.csv",), FILTER_OUT),
-    # hardening (issue 11)
+    # hardening
     "latin1-poses": Case(latin1_poses, "features.parquet",
                          ("poses.csv: line 4: byte 0xe9 is not UTF-8; save the file as UTF-8",)),
     "bom-and-blank-lines": Case(bom_and_blank_lines, "features.parquet",

@@ -1,4 +1,4 @@
-"""Hardening (issue 11): file system errors at a stage's edge, artifact digests, permissions,
+"""Hardening: file system errors at a stage's edge, artifact digests, permissions,
 the COLMAP importer against cut models and image names that lead out, the dataset name, the
 grid position check and the audit command.
 

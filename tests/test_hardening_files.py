@@ -1,4 +1,4 @@
-"""Hardening (issue 11), the artifacts that are not Parquet and the writes that fail: digest
+"""Hardening, the artifacts that are not Parquet and the writes that fail: digest
 sidecars (JSON, HTML, folders) checked by the next stage, a read-only output folder (in process,
 and as an unprivileged user on a copy of room-tiny), an atomic COLMAP export, and the hardened
 CSV reader of a tracking recording.

@@ -1,4 +1,4 @@
-"""Bounded holes (issue 15): every connected patch of uncovered k-coverable poses has ≤ δ poses,
+"""Bounded holes: every connected patch of uncovered k-coverable poses has ≤ δ poses,
 ``check_decomposition`` verifies it, and the thesis's rule stays available under its own name."""
 
 from __future__ import annotations

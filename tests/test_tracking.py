@@ -1,4 +1,4 @@
-"""Tracking filters on synthetic landmark maps (issue 16): geometry, paths, odometry, sigma-MCL,
+"""Tracking filters on synthetic landmark maps: geometry, paths, odometry, sigma-MCL,
 EKF, kidnapping, scoring. Fast: a few hundred points, tens of frames."""
 
 from __future__ import annotations

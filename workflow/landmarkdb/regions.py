@@ -105,6 +105,17 @@ def dataset_world(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id
     return visibility_world(adjacency, xy, pose_index, class_id)
 
 
+def checked_decomposition(world: World, algorithm: str, k: int, eps: int, params: RegionParams,
+                          what: str) -> Decomposition:
+    """One setting's decomposition of ``world``, checked; an invalid one is a RuntimeError."""
+    dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
+                    params.holes)
+    problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)
+    if problems:
+        raise RuntimeError(f"{algorithm} produced an invalid {what}: {problems[:3]}")
+    return dec
+
+
 def decompose_dataset(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
                       algorithm: str, k: int, eps: int, params: RegionParams
                       ) -> tuple[World, np.ndarray, Decomposition]:
@@ -113,12 +124,7 @@ def decompose_dataset(poses: dict[str, np.ndarray], pose_index: np.ndarray, clas
     the world, the class id of each of its feature columns and the checked decomposition; an
     invalid one is a RuntimeError."""
     world, classes = dataset_world(poses, pose_index, class_id, params.connectivity, params.graph)
-    dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
-                    params.holes)
-    problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)
-    if problems:
-        raise RuntimeError(f"{algorithm} produced an invalid decomposition: {problems[:3]}")
-    return world, classes, dec
+    return world, classes, checked_decomposition(world, algorithm, k, eps, params, "decomposition")
 
 
 # --- View-level regions: the nodes are the database images ---------------------------------------
@@ -257,12 +263,7 @@ def decompose_views_dataset(poses: dict[str, np.ndarray], views: Views, view_ind
     xy = np.c_[poses["x"], poses["y"]]
     pose_graph = pose_adjacency(poses["grid_i"], poses["grid_j"], xy, params.connectivity, params.graph)
     world, classes = view_world(pose_graph, xy, views, view_index, class_id)
-    dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
-                    params.holes)
-    problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)
-    if problems:
-        raise RuntimeError(f"{algorithm} produced an invalid view decomposition: {problems[:3]}")
-    return world, classes, dec
+    return world, classes, checked_decomposition(world, algorithm, k, eps, params, "view decomposition")
 
 
 def view_regions_table(dec: Decomposition, views: Views, pose_ids: np.ndarray, classes: np.ndarray) -> pa.Table:

@@ -1,4 +1,4 @@
-"""Query sets: images that never entered the database, with their true poses (issue 13, item 1).
+"""Query sets: images that never entered the database, with their true poses.
 
 A **query** is what the robot localizes at once: the images of one ``pose`` id in the query
 set's poses.csv. A rig query holds one image per database heading offset (the robot turns in

@@ -109,7 +109,7 @@ class Regions:
         if tree is None or not (np.isfinite(x) and np.isfinite(y)):
             return -1
         d, _ = tree.query([x, y])
-        near = covered[np.flatnonzero(np.hypot(*(self.node_xy[covered] - [x, y]).T) <= d + 1e-9)]
+        near = covered[np.sort(tree.query_ball_point([x, y], d + 1e-9))]
         yaw = self.node_yaw[near]
         if np.isfinite(yaw_deg) and np.isfinite(yaw).all():
             near = near[[int(np.argmin(np.abs((yaw - yaw_deg + 180.0) % 360.0 - 180.0)))]]

@@ -183,13 +183,11 @@ def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, po
         "random": lambda: random_subset(cls, n, np.random.default_rng([params.seed, 4])),
         "ilp": lambda: summarization_ilp(node, cls, n, k, params.ilp_node_limit),
     }
-    kcover = None
     for method, choose in choices.items():
         chosen = choose() if n > 0 else np.zeros(0, np.int64)
         db = subset(full, chosen, f"{method}_{setting}")
-        kcover = db if method == "kcover" else kcover
         out[method] = _method(db.name, db, _run(db.name, db, _full_solver(scene, params), n_queries), scene)
-    for method, db in (("kcover-online", kcover), ("full-online", full)):
+    for method, db in (("kcover-online", out["kcover"].db), ("full-online", full)):
         name = f"{method}_{setting}"
         est = _online(scene, lambda q, prior, db=db: localize_full(db, query_list[q], cam, h, loc,
                                                                    _rng(params.seed, q, 5), prior),

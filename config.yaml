@@ -164,6 +164,13 @@ pose_graph:
   max_grid_offset: 0.5        # when poses.csv gives grid indices: a pose's x, y may lie at most this many grid
                               # spacings from its cell's nominal position (an affine grid fitted to all
                               # poses); farther stops the run naming the line. null: no check
+  scale_counts: true          # a position graph (a capture without grid indices) of n poses: filter.min_poses
+                              # and regions.delta, set on the thesis's 300-pose grid, become the same
+                              # shares of n (16 n / 300 rounded up, at least a pose's neighbourhood;
+                              # 3 n / 300 rounded down; never above the values here), stated in
+                              # filter.log, the regions logs and the report (landmarkdb/capture_scale.py;
+                              # chosen on shared/real's two captures). Grids (every preset) keep the
+                              # thesis's values; false: the values here everywhere
 
 # --- Stage "classes": feature equivalence classes (thesis Algorithm 6.3, SPEC §3.8) -------------
 # A pose's image features are the union over its images. Features of poses at most eps hops

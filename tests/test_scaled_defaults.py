@@ -54,3 +54,47 @@ def test_the_level_camera_check_switches_itself_off_where_it_would_gut_the_class
                           "keypoints (40% > classes.geometry.max_excluded_fraction 0.25)")
     assert "max_ray_residual_deg: 0" in msg
     assert level_check_verdict(0, 0, 0.25) is None
+
+
+def chain_adjacency(n: int):
+    from landmarkdb.pose_graph import PositionGraph, position_adjacency
+    return position_adjacency(np.c_[np.arange(n) * 1.0, np.zeros(n)], PositionGraph("rng"))
+
+
+def test_pose_counts_are_the_thesis_grids_shares_of_the_capture():
+    from landmarkdb.capture_scale import scaled_counts
+    c = scaled_counts(chain_adjacency(51), 3, 16, 3)  # a car's 51 frames: 16 x 51 / 300 = 2.72
+    assert (c.min_poses, c.delta, c.block_poses) == (3, 0, 3)
+    assert "filter.min_poses 16 -> 3" in c.why() and "regions.delta 3 -> 0" in c.why()
+    c = scaled_counts(chain_adjacency(150), 3, 16, 3)  # half the thesis grid: half its counts
+    assert (c.min_poses, c.delta) == (8, 1)
+    c = scaled_counts(chain_adjacency(900), 3, 16, 3)  # larger than the thesis grid: its values
+    assert (c.min_poses, c.delta) == (16, 3)
+    c = scaled_counts(chain_adjacency(12), 3, 16, 3)  # never below a pose's neighbourhood
+    assert c.min_poses == 3
+
+
+def test_grids_keep_the_configs_counts():
+    from landmarkdb.capture_scale import dataset_counts
+    from landmarkdb.pose_graph import PositionGraph
+    poses = {"x": np.arange(20.0), "y": np.zeros(20)}
+    settings = {"block": 3, "min_poses": 16, "delta": 3}
+    assert dataset_counts(poses, None, settings) is None  # the grid: no scaling
+    assert dataset_counts(poses, PositionGraph("rng"), None) is None  # switched off
+    assert dataset_counts(poses, PositionGraph("rng"), settings).min_poses == 3
+
+
+def test_a_setting_without_regions_says_which_value_would_form_them():
+    from landmarkdb.regions import no_region_message, visibility_world
+    n = 10
+    adjacency = chain_adjacency(n)
+    # every pose sees features 0-2, pose 0 also 3-5: 6 shared at eps 0, 3 at eps 1
+    pose = np.r_[np.repeat(np.arange(n), 3), [0, 0, 0]]
+    cls = np.r_[np.tile(np.arange(3), n), [3, 4, 5]]
+    world, classes = visibility_world(adjacency, np.c_[np.arange(n), np.zeros(n)], pose, cls)
+    msg = no_region_message(world, len(classes), 6, 1)
+    assert "sees 6 of the 6 filtered features over its whole 1-neighbourhood" in msg
+    assert msg.endswith("(at most 3): set regions.k to 3 or regions.eps to 0")
+    assert no_region_message(world, len(classes), 7, 0).endswith("(at most 6): set regions.k to 6")
+    assert "no region was needed" in no_region_message(world, len(classes), 3, 1)
+    assert "the filter kept no class" in no_region_message(world, 0, 4, 1)

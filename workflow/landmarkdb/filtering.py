@@ -174,11 +174,17 @@ def filter_visibility(grid_i: np.ndarray, grid_j: np.ndarray, pose_index: np.nda
 # ceil(trim_min_neighbours / 8 x degree) (the grid's fraction 7 of 8 of each pose's own neighbours).
 
 
+def block_poses(adjacency: sp.csr_array, block: int) -> int:
+    """Poses of a position graph's block: a typical pose and its neighbours (comment above)."""
+    degree = np.asarray(adjacency.sum(axis=1)).ravel()
+    return 1 + int(np.median(degree)) if len(degree) and block > 1 else 1
+
+
 def graph_defaults(adjacency: sp.csr_array, params: FilterParams) -> tuple[int, np.ndarray]:
     """(block_poses, trim_counts) of a position graph (see the comment above)."""
     degree = np.asarray(adjacency.sum(axis=1)).ravel()
-    block_poses = 1 + int(np.median(degree)) if len(degree) and params.block > 1 else 1
-    return block_poses, np.ceil(params.trim_min_neighbours / 8 * degree - 1e-9).astype(np.int64)
+    return (block_poses(adjacency, params.block),
+            np.ceil(params.trim_min_neighbours / 8 * degree - 1e-9).astype(np.int64))
 
 
 def _label_areas(areas: np.ndarray, adjacency: sp.csr_array) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
@@ -301,15 +307,18 @@ def filter_visibility_graph(adjacency: sp.csr_array, xy: np.ndarray, pose_index:
 
 
 def nothing_left_message(reason: np.ndarray, area_before: np.ndarray, params: FilterParams,
-                         n_poses: int) -> str:
+                         n_poses: int, scaled_from: int | None = None) -> str:
     """One line for a filter that kept no class: which rule removed them, the setting to change
-    and its current value."""
+    and its current value (``scaled_from``: the config's min_poses where ``params`` holds its
+    value scaled to the capture)."""
     reasons, counts = np.unique(np.asarray(reason), return_counts=True)
     worst = dict(zip(reasons.tolist(), counts.tolist()))
     few = np.asarray(reason) == "fewer_poses"
     largest = int(np.max(area_before[few])) if few.any() else 0
     hints = {
-        "fewer_poses": f"filter.min_poses is {params.min_poses} but the largest class is seen from "
+        "fewer_poses": f"filter.min_poses is {params.min_poses}"
+                       + (f" (scaled from {scaled_from})" if scaled_from is not None else "")
+                       + " but the largest class is seen from "
                        f"{largest} of the capture's {n_poses} poses: lower filter.min_poses",
         "no_block": f"no class's area holds a complete block (filter.block is {params.block}): lower "
                     "filter.block (1 switches the rule off)",
@@ -343,7 +352,7 @@ def filter_poses(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id:
     return filter_visibility(poses["grid_i"], poses["grid_j"], pose_index, class_id, params)
 
 
-def filtering_metrics(res: dict, params: FilterParams, n_poses: int) -> dict:
+def filtering_metrics(res: dict, params: FilterParams, n_poses: int, scaled_from: int | None = None) -> dict:
     """The "filtering" metrics of a result of :func:`filter_poses`: classes before and after, why
     the others were dropped, area sizes, the thesis's numbers, and ``nothing_left`` (one line for
     the report) when no class is kept."""
@@ -361,5 +370,6 @@ def filtering_metrics(res: dict, params: FilterParams, n_poses: int) -> dict:
         "thesis": dict(LAB_FILTERING),
     }
     if len(kept) and not kept.any():
-        metrics["nothing_left"] = nothing_left_message(res["reason"], res["area_before"], params, n_poses)
+        metrics["nothing_left"] = nothing_left_message(res["reason"], res["area_before"], params, n_poses,
+                                                         scaled_from)
     return metrics

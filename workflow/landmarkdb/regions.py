@@ -20,7 +20,8 @@ import pyarrow.compute as pc
 import scipy.sparse as sp
 
 from .dataset import line_numbers, pose_rows
-from .decomposition import check_decomposition, coverage, decompose, largest_hole
+from .decomposition import check_decomposition, coverage, decompose, largest_hole, shrink_visibility
+from .decomposition.incidence import canonical_visibility
 from .errors import InputError
 from .pose_graph import PositionGraph, pose_adjacency
 from .world import Decomposition, World
@@ -80,6 +81,33 @@ def regions_summary(world: World, dec: Decomposition, algorithm: str, k: int, ep
         "hole_mode": holes,
         "largest_hole": largest_hole(world, dec, k, eps),
     }
+
+
+def shared_features(world: World, eps: int) -> np.ndarray:
+    """Per pose: how many features every pose of its eps-neighbourhood sees (the largest k for
+    which the pose is k-coverable)."""
+    return np.diff(canonical_visibility(shrink_visibility(world, eps)).indptr)
+
+
+def no_region_message(world: World, n_classes: int, k: int, eps: int, section: str = "regions",
+                      nodes: str = "pose") -> str:
+    """One line for a setting with no region: why, and which setting would change that and to what
+    (``section``: the config section of k and eps; ``nodes``: what the world's nodes are)."""
+    if n_classes == 0:
+        return "no region can be formed: the filter kept no class (filter.log names the setting to change)"
+    ball = f" over its whole {eps}-neighbourhood" if eps else ""
+    most = int(shared_features(world, eps).max(initial=0))
+    if most >= k:
+        return (f"no region was needed: every patch of {nodes}s seeing {k} filtered features{ball} is a "
+                f"hole of at most delta {nodes}s: lower regions.delta")
+    fixes = [f"{section}.k to {most}" if most > 0 else None]
+    fixes += [f"{section}.eps to {e}" for e in range(eps - 1, -1, -1)
+              if int(shared_features(world, e).max(initial=0)) >= k][:1]
+    fixes = [f for f in fixes if f]
+    change = (" or ".join(fixes) if fixes else
+              "filter.min_poses lower (more classes), or a capture whose views overlap more")
+    return (f"no region can be formed: no {nodes} sees {k} of the {n_classes} filtered features{ball} "
+            f"(at most {most}): set {change}")
 
 
 @dataclass(frozen=True)

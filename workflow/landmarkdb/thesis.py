@@ -26,4 +26,5 @@ LAB_REGIONS = {("B.2", 4, 0): 7, ("B.2", 4, 1): 9}  # §8.3.2: regions of (algor
 LAB_FILTERING = {  # §6.2.2 / §8.3.2: classes before and after filtering, visibility area (poses)
     "classes_before": 897, "classes_after": 554, "region_poses_mean": 33, "region_poses_median": 23,
 }
+LAB_POSES = 300  # §8.3.2: the lab's 25 x 12 pose grid, on which the pose counts below were set
 MIN_POSES = 16  # the thesis counts classes seen from at least 16 poses (897 on its data)

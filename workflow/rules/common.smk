@@ -54,6 +54,16 @@ def pose_graph_param(wildcards):
     return position_graph_settings(config["pose_graph"], gridded)
 
 
+def pose_counts_param(wildcards):
+    """Param `counts` of the filter and decompose rules: what scales the thesis's pose counts on a
+    position graph (landmarkdb/capture_scale.py), or None where the config's values hold (a grid,
+    or pose_graph.scale_counts off), so that grids are untouched."""
+    if pose_graph_param(wildcards) is None or not config["pose_graph"]["scale_counts"]:
+        return None
+    return {"block": config["filter"]["block"], "min_poses": config["filter"]["min_poses"],
+            "delta": config["regions"]["delta"]}
+
+
 def dataset_inputs(dataset):
     """The dataset-format files every stage reads (images/, poses.csv, camera.yaml)."""
     root = f"data/{dataset}"

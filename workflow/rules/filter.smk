@@ -13,6 +13,7 @@ rule filter_visibility:
         filter=config["filter"],
         snap=pose_snap,
         graph=pose_graph_param,
+        counts=pose_counts_param,
     log:
         "data/{dataset}/logs/filter.log",
     benchmark:

@@ -24,6 +24,7 @@ rule decompose:
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
         graph=pose_graph_param,
+        counts=pose_counts_param,
     log:
         "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}.log",
     benchmark:
@@ -52,6 +53,7 @@ rule decompose_views:
         connectivity=config["pose_graph"]["connectivity"],
         snap=pose_snap,
         graph=pose_graph_param,
+        counts=pose_counts_param,
     log:
         "data/{dataset}/logs/regions/{algorithm}_k{k}_e{eps}_views.log",
     benchmark:

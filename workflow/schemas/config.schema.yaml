@@ -212,12 +212,13 @@ properties:
   pose_graph:
     type: object
     additionalProperties: false
-    required: [graph, connectivity, snap_spacing, knn, radius]
+    required: [graph, connectivity, snap_spacing, knn, radius, scale_counts]
     properties:
       graph: {enum: [auto, grid, rng, knn, radius]}
       connectivity: {enum: [4, 8]}
       snap_spacing: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}]}
       knn: {type: integer, minimum: 1}
+      scale_counts: {type: boolean}
       radius: {$ref: "#/$defs/positive"}
       max_grid_offset: {anyOf: [{$ref: "#/$defs/positive"}, {type: "null"}]}
   classes:

@@ -5,12 +5,13 @@ import json
 import numpy as np
 
 from landmarkdb import stage
+from landmarkdb.capture_scale import dataset_counts
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
-from landmarkdb.regions import RegionParams, decompose_dataset, regions_summary, regions_table
+from landmarkdb.regions import RegionParams, decompose_dataset, no_region_message, regions_summary, regions_table
 
 
 def main(snakemake):
@@ -21,20 +22,21 @@ def main(snakemake):
     vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
-    setting = RegionParams(p.delta, p.holes, p.seed, p.phi, p.connectivity,
-                           PositionGraph(**p.graph) if p.graph else None)
+    graph = PositionGraph(**p.graph) if p.graph else None
+    counts = dataset_counts(poses, graph, p.counts)
+    delta = p.delta if counts is None else counts.delta
+    if counts is not None:
+        log.info("%s", counts.why())
+    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph)
     world, classes, dec = decompose_dataset(poses, index, np.asarray(vis.column("class")), algorithm, k, eps,
                                             setting)
-    entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes)
+    entry = regions_summary(world, dec, algorithm, k, eps, delta, p.holes)
     if entry["regions"] == 0:
-        why = ("the filter kept no class: filter.log names the setting to change" if not len(classes)
-               else f"{len(classes)} classes kept by the filter: lower regions.k or regions.eps")
-        log.warning("no region can be formed: no pose sees %d filtered features%s (%s)", k,
-                    f" over its whole {eps}-neighbourhood" if eps else "", why)
-    log.info("%s k=%d eps=%d delta=%d (%s holes): %s", algorithm, k, eps, p.delta, p.holes, entry)
+        log.warning("%s", no_region_message(world, len(classes), k, eps))
+    log.info("%s k=%d eps=%d delta=%d (%s holes): %s", algorithm, k, eps, delta, p.holes, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "holes": p.holes, "seed": p.seed,
               "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
-              **graph_provenance(p.graph)}
+              **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()})}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

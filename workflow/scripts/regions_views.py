@@ -4,13 +4,14 @@ import json
 
 
 from landmarkdb import stage
+from landmarkdb.capture_scale import dataset_counts
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import CLASSES_SCHEMA, VISIBILITY_SCHEMA
 from landmarkdb.dataset import read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
-from landmarkdb.regions import (RegionParams, decompose_views_dataset, regions_summary, view_regions_table,
-                                view_visibility)
+from landmarkdb.regions import (RegionParams, decompose_views_dataset, no_region_message, regions_summary,
+                                view_regions_table, view_visibility)
 
 
 def main(snakemake):
@@ -23,20 +24,21 @@ def main(snakemake):
         table, poses["pose"], read_parquet(inp.classes, ["image", "class"], CLASSES_SCHEMA),
         read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA),
         {"poses": inp.poses, "classes": inp.classes, "visibility": inp.visibility})
-    setting = RegionParams(p.delta, p.holes, p.seed, p.phi, p.connectivity,
-                           PositionGraph(**p.graph) if p.graph else None)
+    graph = PositionGraph(**p.graph) if p.graph else None
+    counts = dataset_counts(poses, graph, p.counts)
+    delta = p.delta if counts is None else counts.delta
+    if counts is not None:
+        log.info("%s", counts.why())
+    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph)
     world, classes, dec = decompose_views_dataset(poses, views, view_index, class_id, algorithm, k, eps, setting)
-    entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes, nodes="views")
+    entry = regions_summary(world, dec, algorithm, k, eps, delta, p.holes, nodes="views")
     if entry["regions"] == 0:
-        why = ("no view sees a class the filter kept: filter.log names the setting to change" if not len(classes)
-               else f"{len(classes)} classes kept by the filter: lower regions.views.k or regions.views.eps")
-        log.warning("no view region can be formed: no view sees %d filtered features%s (%s)", k,
-                    f" over its whole {eps}-neighbourhood" if eps else "", why)
-    log.info("%s k=%d eps=%d delta=%d (%s holes), %d views: %s", algorithm, k, eps, p.delta, p.holes,
+        log.warning("%s", no_region_message(world, len(classes), k, eps, "regions.views", "view"))
+    log.info("%s k=%d eps=%d delta=%d (%s holes), %d views: %s", algorithm, k, eps, delta, p.holes,
              len(views), entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "nodes": "views", "delta": p.delta, "holes": p.holes,
               "seed": p.seed, "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
-              **graph_provenance(p.graph)}
+              **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()})}
     write_parquet(view_regions_table(dec, views, poses["pose"], classes), out.regions, stage="regions",
                   params=params, inputs={"visibility": inp.visibility, "classes": inp.classes, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

@@ -312,6 +312,8 @@ def filtering_section(data: ReportData) -> tuple[h.Section, Figures]:
                          "is left after convexity trimming (thesis §6.2.2, §8.3.2). The thesis counts "
                          "only classes seen from at least 16 poses before filtering."),
              h.table(["quantity", "this dataset", "thesis (6 m × 3 m lab)"], rows, caption="Filtering")]
+    if f.get("scaled_counts"):  # a capture without a grid: the thresholds used, and why
+        parts.insert(1, h.paragraph(f["scaled_counts"]["why"] + "."))
     figs: Figures = {}
     if data.filter_stats is None:
         parts.append(h.note("filter_stats.parquet is not available."))

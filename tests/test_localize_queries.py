@@ -72,3 +72,17 @@ def test_bad_query_poses_csv_names_the_line(tmp_path):
 def test_path_order_is_a_nearest_neighbour_chain():
     xy = np.array([[0.0, 0.0], [5.0, 0.0], [1.0, 0.0], [2.5, 0.0]])
     assert path_order(xy).tolist() == [0, 2, 3, 1]
+
+
+def test_a_query_that_is_a_database_image_is_refused(tmp_path):
+    from landmarkdb.errors import InputError
+    from landmarkdb.localize.queries import check_not_in_database
+    (tmp_path / "db").mkdir()
+    (tmp_path / "q").mkdir()
+    (tmp_path / "db" / "a.png").write_bytes(b"image a")
+    (tmp_path / "db" / "b.png").write_bytes(b"image b")
+    (tmp_path / "q" / "x.png").write_bytes(b"image x")
+    check_not_in_database(tmp_path / "q", ["x.png"], tmp_path / "db")  # disjoint: fine
+    (tmp_path / "q" / "y.png").write_bytes(b"image b")  # the same bytes under another name
+    with pytest.raises(InputError, match=r"y.png: is the database image .*b.png: a query must never"):
+        check_not_in_database(tmp_path / "q", ["x.png", "y.png"], tmp_path / "db")

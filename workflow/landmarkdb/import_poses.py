@@ -16,10 +16,22 @@ nominal position and heading in poses.csv are the true ones projected onto the f
 ``noise`` seeded Gaussian errors of ``noise_m`` per axis and ``noise_deg`` in heading, as a
 robot's odometry would give them.
 
+Held-out queries (``queries="every:N"``): every N-th image, starting at image N // 2 so that each
+lies between database images, leaves the database and becomes ``queries/`` in the dataset format
+(images/, camera.yaml, poses.csv with the *true* floor pose as the truth, gt/cameras.parquet), a
+single-image query each: no query is a database image. A sequence (KITTI) may also become a
+trajectory (``trajectory=NAME``): the held-out frames in order, as
+``trajectories/NAME/`` (one camera at heading offset 0; frames.csv with the true poses and, as
+odometry, the true increments between consecutive held-out frames plus errors drawn from the
+tracking stage's odometry noise model of the project's config.yaml, seeded), so the trackers run
+on real images that never entered the database.
+
 CLI::
 
     python -m landmarkdb.import_poses strecha SRC DATASET_DIR [--noise] [--every N] [--symlink]
+                                      [--queries every:N]
     python -m landmarkdb.import_poses kitti SRC DATASET_DIR [--noise] [--every N] [--symlink]
+                                      [--queries every:N [--trajectory NAME]]
 """
 
 from __future__ import annotations
@@ -36,10 +48,15 @@ from scipy.spatial.transform import Rotation
 
 from .artifacts import write_parquet, write_text
 from .camera import Camera, world_from_cam
+from .config import ConfigError, validate_config
 from .dataset import MAX_IMAGE_SIDE, POSES_CSV_SCHEMA, camera_to_yaml, poses_to_csv, read_dataset
 from .errors import InputError
+from .localize.queries import read_queries
 from .pose_graph import PositionGraph
 from .reader import Column, member, read_text, value
+from .tracking.motion import OdometryNoise
+from .tracking.recording import frames_csv, images_csv, read_recording, rig_yaml
+from .tracking.trajectory import noisy_odometry
 
 FORMATS = ("strecha", "kitti")
 TRUTH_COLUMNS = ("image", "pose", "qw", "qx", "qy", "qz", "tx", "ty", "tz", "center_x", "center_y",
@@ -60,6 +77,7 @@ class Capture:
     images: Path
 
 
+KITTI_CAMERA_HEIGHT_M = 1.65  # KITTI's cameras above the road (Geiger et al., IJRR 2013): a trajectory's rig.yaml
 ROTATION_TOL = 1e-4  # largest |R^T R - I| of a rotation read from a capture's pose file
 _STRECHA_LINES = (("K", 3), ("K", 3), ("K", 3), ("distortion", 3), ("R", 3), ("R", 3), ("R", 3),
                   ("C", 3), ("size", 2))  # non-blank lines of a .camera file: field, count of numbers
@@ -237,15 +255,82 @@ def nominal_poses(truth: pa.Table, noise: bool, noise_m: float, noise_deg: float
                     schema=POSES_CSV_SCHEMA)
 
 
+def parse_queries(text: str) -> int:
+    """N of a ``--queries`` value ``every:N`` (N >= 2: every N-th image becomes a query)."""
+    kind, _, n = text.partition(":")
+    if kind != "every" or not n.isdigit() or int(n) < 2:
+        raise ValueError(f"--queries must be every:N with N >= 2 (every N-th image a query), got {text!r}")
+    return int(n)
+
+
+def query_mask(n: int, every: int) -> np.ndarray:
+    """Which of n images are queries: every ``every``-th from image every // 2 (module doc)."""
+    return np.arange(n) % every == every // 2
+
+
+def _renumbered(truth: pa.Table, keep: np.ndarray) -> pa.Table:
+    """The rows ``keep`` of a truth table, their poses numbered 0, 1, ... in order."""
+    rows = truth.filter(pa.array(keep))
+    return rows.set_column(rows.schema.get_field_index("pose"), "pose",
+                           pa.array(np.arange(rows.num_rows, dtype=np.int32)))
+
+
+def _place_images(names: list[str], source: Path, folder: Path, symlink: bool) -> None:
+    folder.mkdir(parents=True)
+    for name in names:
+        if not (source / name).is_file():
+            raise InputError(source / name, "image not found")
+        (folder / name).symlink_to((source / name).resolve()) if symlink else shutil.copy2(source / name, folder / name)
+
+
+def _truth_poses(truth: pa.Table) -> np.ndarray:
+    """(n, 3) true floor poses x, y, yaw (rad) of a truth table."""
+    return np.c_[np.asarray(truth.column("center_x")), np.asarray(truth.column("center_y")),
+                 np.radians(np.asarray(truth.column("yaw_deg")))]
+
+
+def write_queries(truth: pa.Table, capture: Capture, folder: Path, symlink: bool, provenance: dict) -> None:
+    """``queries/`` of the held-out images: single-image queries with their true floor poses."""
+    names = truth.column("image").to_pylist()
+    _place_images(names, capture.images, folder / "images", symlink)
+    write_text(folder / "camera.yaml", camera_to_yaml(capture.camera))
+    write_text(folder / "poses.csv", poses_to_csv(nominal_poses(truth, False, 0.0, 0.0, 0)))
+    write_parquet(truth, folder / "gt" / "cameras.parquet", stage="import_poses", params=provenance,
+                  inputs={}, artifact="queries/gt/cameras.parquet")
+
+
+def write_trajectory(truth: pa.Table, capture: Capture, folder: Path, symlink: bool, odometry: OdometryNoise,
+                     seed: int, height_m: float, provenance: dict) -> None:
+    """``trajectories/<name>/`` of the held-out frames in order (module doc): one camera."""
+    names = truth.column("image").to_pylist()
+    _place_images(names, capture.images, folder / "images", symlink)
+    poses = _truth_poses(truth)
+    odo = noisy_odometry(poses, odometry, np.random.default_rng([seed, 2]))
+    write_text(folder / "camera.yaml", camera_to_yaml(capture.camera))
+    write_text(folder / "rig.yaml", rig_yaml(height_m, [0.0]))
+    write_text(folder / "images.csv", images_csv(pa.table({
+        "image": names, "frame": pa.array(np.arange(len(names)), pa.int32()),
+        "camera": pa.array(np.zeros(len(names)), pa.int32())})))
+    write_text(folder / "frames.csv", frames_csv(poses, odo))
+    write_parquet(truth, folder / "gt" / "cameras.parquet", stage="import_poses", params=provenance,
+                  inputs={}, artifact="trajectory/gt/cameras.parquet")
+
+
 def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise: bool = False,
                    noise_m: float = 0.05, noise_deg: float = 2.0, seed: int = 0, every: int = 1,
-                   symlink: bool = False) -> pa.Table:
+                   symlink: bool = False, queries: int = 0, trajectory: str | None = None,
+                   odometry: OdometryNoise | None = None, camera_height_m: float | None = None) -> pa.Table:
     """Write dataset_dir/{images/, poses.csv, camera.yaml, gt/cameras.parquet}; returns the poses.
 
-    ``every``: take every n-th image (shorter tests). The folder is written next to its final
-    place and renamed once it passes the pipeline's own dataset checks (with the default position
-    graph), so a failed import leaves nothing behind.
+    ``every``: take every n-th image (shorter tests). ``queries`` N >= 2: every N-th of those
+    images is held out as a query (module doc); ``trajectory``: their name as a trajectory too,
+    with ``odometry`` the noise model of its odometry and ``camera_height_m`` the camera's height
+    above the floor (rig.yaml). The folder is written next to its final place and renamed once it
+    passes the pipeline's own dataset checks (with the default position graph), so a failed
+    import leaves nothing behind.
     """
+    if trajectory is not None and (queries < 2 or odometry is None or not camera_height_m):
+        raise ValueError("a trajectory needs held-out queries, an odometry noise model and a camera height")
     src, out = Path(src), Path(dataset_dir)
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
@@ -258,26 +343,32 @@ def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise:
     capture = Capture([capture.names[i] for i in keep], capture.world_from_cam[keep],
                       capture.centres[keep], capture.up, capture.camera, capture.images)
     W, origin = level_frame(capture)
-    truth = truth_table(capture, W, origin)
+    truth_all = truth_table(capture, W, origin)
+    held = query_mask(truth_all.num_rows, queries) if queries else np.zeros(truth_all.num_rows, bool)
+    truth = _renumbered(truth_all, ~held)
     poses = nominal_poses(truth, noise, noise_m, noise_deg, seed)
+    provenance = {"format": fmt, "every": every, "noise": noise, "noise_m": noise_m, "noise_deg": noise_deg,
+                  "seed": seed, **({"queries": f"every:{queries}"} if queries else {})}
     tmp = out.with_name(f".{out.name}.importing")
     shutil.rmtree(tmp, ignore_errors=True)
     try:
-        (tmp / "images").mkdir(parents=True)
-        for name in capture.names:
-            source = capture.images / name
-            if not source.is_file():
-                raise InputError(source, "image not found")
-            (tmp / "images" / name).symlink_to(source.resolve()) if symlink else shutil.copy2(
-                source, tmp / "images" / name)
+        _place_images(truth.column("image").to_pylist(), capture.images, tmp / "images", symlink)
         write_text(tmp / "camera.yaml", camera_to_yaml(capture.camera))
         write_text(tmp / "poses.csv", poses_to_csv(poses))
-        write_parquet(truth, tmp / "gt" / "cameras.parquet", stage="import_poses",
-                      params={"format": fmt, "every": every, "noise": noise, "noise_m": noise_m,
-                              "noise_deg": noise_deg, "seed": seed}, inputs={},
+        write_parquet(truth, tmp / "gt" / "cameras.parquet", stage="import_poses", params=provenance, inputs={},
                       artifact="gt/cameras.parquet")
+        if queries:
+            write_queries(_renumbered(truth_all, held), capture, tmp / "queries", symlink, provenance)
+        if trajectory is not None:
+            write_trajectory(_renumbered(truth_all, held), capture, tmp / "trajectories" / trajectory, symlink,
+                             odometry, seed, camera_height_m,
+                             {**provenance, "odometry": vars(odometry), "camera_height_m": camera_height_m})
         try:
             read_dataset(tmp / "poses.csv", tmp / "camera.yaml", tmp / "images", 4, None, PositionGraph())
+            if queries:
+                read_queries(tmp / "queries")
+            if trajectory is not None:
+                read_recording(tmp / "trajectories" / trajectory)
         except InputError as exc:  # name the dataset as it would have been, not the hidden folder
             raise InputError(src, "the imported dataset fails the pipeline's checks: "
                                   + str(exc).replace(str(tmp), str(out))) from None
@@ -285,6 +376,19 @@ def import_capture(fmt: str, src: str | Path, dataset_dir: str | Path, *, noise:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return poses
+
+
+def _odometry_noise(config_path: Path) -> OdometryNoise:
+    """The tracking stage's odometry noise model from a project config (validated by its schema)."""
+    import yaml
+
+
+    schema = Path(__file__).resolve().parents[1] / "schemas" / "config.schema.yaml"
+    if not config_path.is_file():
+        raise InputError(config_path, "config not found (--config: the project's config.yaml)")
+    config = yaml.safe_load(read_text(config_path))
+    validate_config(config, schema)
+    return OdometryNoise.from_config(config["tracking"]["odometry"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -302,20 +406,39 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0, help="seed of the noise (0)")
     ap.add_argument("--every", type=int, default=1, help="take every n-th image (1: all)")
     ap.add_argument("--symlink", action="store_true", help="link the images instead of copying them")
+    ap.add_argument("--queries", help="every:N holds every N-th image out as a query (queries/)")
+    ap.add_argument("--trajectory", help="also write the held-out images, in order, as trajectories/NAME/")
+    ap.add_argument("--camera-height", type=float,
+                    help=f"the trajectory's camera height above the floor (m; kitti: {KITTI_CAMERA_HEIGHT_M})")
+    ap.add_argument("--config", default="config.yaml",
+                    help="the project config whose tracking.odometry noise model the trajectory's "
+                         "odometry draws from (config.yaml)")
     args = ap.parse_args(argv)
     if args.every < 1 or args.noise_m < 0 or args.noise_deg < 0:
         ap.error("--every must be >= 1 and the noise >= 0")
     try:
+        queries = parse_queries(args.queries) if args.queries else 0
+    except ValueError as exc:
+        ap.error(str(exc))
+    if args.trajectory is not None and not queries:
+        ap.error("--trajectory needs --queries every:N (the trajectory is the held-out images)")
+    height = args.camera_height or (KITTI_CAMERA_HEIGHT_M if args.format == "kitti" else None)
+    if args.trajectory is not None and not (height and height > 0):
+        ap.error("--trajectory needs --camera-height (m, positive) for a strecha capture")
+    try:
+        odometry = _odometry_noise(Path(args.config)) if args.trajectory is not None else None
         poses = import_capture(args.format, args.src, args.dataset_dir, noise=args.noise,
                                noise_m=args.noise_m, noise_deg=args.noise_deg, seed=args.seed,
-                               every=args.every, symlink=args.symlink)
-    except InputError as exc:
+                               every=args.every, symlink=args.symlink, queries=queries,
+                               trajectory=args.trajectory, odometry=odometry, camera_height_m=height)
+    except (InputError, ConfigError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except OSError as exc:  # a folder without permission, a full disk: one message too
         print(f"error: {exc.filename or args.src}: {exc.strerror or exc}", file=sys.stderr)
         return 1
-    print(f"{args.dataset_dir}: {poses.num_rows} images, true poses in gt/cameras.parquet")
+    extra = (", queries/" if queries else "") + (f", trajectories/{args.trajectory}/" if args.trajectory else "")
+    print(f"{args.dataset_dir}: {poses.num_rows} images, true poses in gt/cameras.parquet{extra}")
     return 0
 
 

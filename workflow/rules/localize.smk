@@ -28,6 +28,7 @@ rule query_features:
     input:
         images="data/{dataset}/queries/images",
         camera="data/{dataset}/queries/camera.yaml",
+        database="data/{dataset}/images",
     output:
         "data/{dataset}/queries/features.parquet",
     params:
@@ -159,6 +160,7 @@ rule localize_metrics:
         metrics="data/{dataset}/metrics/localization.json",
     params:
         snap=pose_snap,
+        graph=pose_graph_param,
         queries=lambda w: f"data/{w.dataset}/queries",
     log:
         "data/{dataset}/logs/localize/metrics.log",

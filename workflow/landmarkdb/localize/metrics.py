@@ -31,6 +31,9 @@ from scipy.stats import binomtest
 
 THRESHOLDS = ((0.25, 2.0), (0.5, 5.0), (5.0, 10.0))  # (m, deg); the first leads every table
 AIM_THRESHOLD = (0.25, 2.0)
+REFERENCE_SPACING_M = 0.25  # the rendered room's grid spacing, at which THRESHOLDS are read: a
+# capture without a grid is also scored at THRESHOLDS with the distances scaled by its median
+# neighbour spacing over this (in "room spacings"; angles unchanged)
 AIM_LANDMARK_FACTOR = 10.0  # the best region database holds this many times fewer landmarks ...
 AIM_RECALL_SHARE = 0.95     # ... at this share of the full database's recall
 AIM_COST_FACTOR = 5.0       # on-line: at most 1/5 of the full database's descriptors and CPU
@@ -72,12 +75,20 @@ def _mean(values) -> float | None:
     return float(values.mean()) if len(values) else None
 
 
+def scaled_thresholds(spacing_m: float) -> tuple[tuple[float, float], ...]:
+    """THRESHOLDS with the distances scaled to a capture of median neighbour spacing ``spacing_m``
+    (see REFERENCE_SPACING_M)."""
+    return tuple((m * spacing_m / REFERENCE_SPACING_M, d) for m, d in THRESHOLDS)
+
+
 def localization_summary(success: np.ndarray, pos_err: np.ndarray | None,
                          yaw_err: np.ndarray | None, seconds: np.ndarray, matches: np.ndarray,
-                         region_has_nearest: np.ndarray | None = None, cost: dict | None = None) -> dict:
+                         region_has_nearest: np.ndarray | None = None, cost: dict | None = None,
+                         scaled: tuple | None = None) -> dict:
     """Metrics of one method on one protocol's queries (errors None without truth); ``cost``
     holds per-query ``cpu_seconds``, ``descriptors_searched``, ``bytes_touched`` and, on-line,
-    ``prior_used``."""
+    ``prior_used``; ``scaled``: thresholds scaled to the capture, whose recalls go to
+    ``recall_scaled`` in their order."""
     success = np.asarray(success, bool)
     n = len(success)
     out: dict = {"queries": n, "successes": int(success.sum()),
@@ -95,6 +106,9 @@ def localization_summary(success: np.ndarray, pos_err: np.ndarray | None,
     if pos_err is not None:
         for m, d in THRESHOLDS:
             out[recall_key(m, d)] = float(hits(success, pos_err, yaw_err, m, d).mean()) if n else None
+        if scaled is not None:
+            out["recall_scaled"] = [float(hits(success, pos_err, yaw_err, m, d).mean()) if n else None
+                                    for m, d in scaled]
         out["median_position_error_m"] = _median(np.where(success, pos_err, np.nan))
         out["median_heading_error_deg"] = _median(np.where(success, yaw_err, np.nan))
     if region_has_nearest is not None:
@@ -237,13 +251,15 @@ def _online_costs(tables: dict[str, dict[str, np.ndarray]], settings: list[str])
 
 
 def localization_metrics(tables: dict[str, dict[str, np.ndarray]], databases: dict[str, dict],
-                         queries) -> dict:
+                         queries, spacing_m: float | None = None) -> dict:
     """The "localization" metrics fragment of every method: ``tables`` maps a method (the table's
     name, e.g. ``regions_<setting>``) to its columns with ``seconds`` and ``cpu_seconds`` from the
     timing sidecar, ``databases`` to its provenance's database record; ``queries`` is the
     :class:`~.queries.QuerySet` with its truth. Per method and protocol a
-    :func:`localization_summary`; per setting the paired tests and the on-line costs; the aims."""
+    :func:`localization_summary`; per setting the paired tests and the on-line costs; the aims.
+    ``spacing_m``: a capture without a grid, also scored at :func:`scaled_thresholds`."""
     methods, hit = {}, {}
+    scaled = scaled_thresholds(spacing_m) if spacing_m is not None else None
     for name, col in tables.items():
         entry = {"database": databases[name]}
         protocol = np.asarray(col["protocol"]).astype(str)
@@ -261,7 +277,8 @@ def localization_metrics(tables: dict[str, dict[str, np.ndarray]], databases: di
                                             None if yaw is None else yaw[sel], col["seconds"][sel],
                                             col["matches"][sel],
                                             col["region_has_nearest"][sel] if region else None,
-                                            cost if len(cost) == 3 + ("prior_used" in cost) else None)
+                                            cost if len(cost) == 3 + ("prior_used" in cost) else None,
+                                            scaled)
             if pos is not None:
                 hit.setdefault(name, {})[p] = {f"{m:g}m_{d:g}deg": hits(col["success"][sel], pos[sel], yaw[sel], m, d)
                                                for m, d in THRESHOLDS}
@@ -269,6 +286,10 @@ def localization_metrics(tables: dict[str, dict[str, np.ndarray]], databases: di
     settings = sorted({s for n in tables for _, s in [split_name(n)] if s})
     paired = _paired_tests(hit, settings)
     online = _online_costs(tables, settings)
-    return {"methods": methods, "paired": paired, "online": online, "truth": queries.has_truth,
-            "aim_threshold": list(AIM_THRESHOLD),
-            "aims": aims(methods, paired, online) if queries.has_truth else {}}
+    out = {"methods": methods, "paired": paired, "online": online, "truth": queries.has_truth,
+           "aim_threshold": list(AIM_THRESHOLD),
+           "aims": aims(methods, paired, online) if queries.has_truth else {}}
+    if scaled is not None:
+        out["scaled_thresholds"] = {"spacing_m": spacing_m, "reference_spacing_m": REFERENCE_SPACING_M,
+                                    "thresholds": [list(t) for t in scaled]}
+    return out

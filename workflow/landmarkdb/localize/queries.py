@@ -198,6 +198,24 @@ def _read_query_poses(path: Path) -> tuple[list[str], np.ndarray, np.ndarray, np
             *(np.asarray(data[c], np.float64) for c in ("x", "y", "yaw_deg")))
 
 
+def check_not_in_database(query_images: str | os.PathLike, names: list[str],
+                          database_images: str | os.PathLike) -> None:
+    """InputError naming the first query image whose bytes are those of a database image: a
+    query must never be a database image (it would be found at its own pose)."""
+    import hashlib
+
+    def digest(path: Path) -> bytes:
+        return hashlib.blake2b(path.read_bytes(), digest_size=16).digest()
+
+    db_dir = Path(database_images)
+    database = {digest(p): p.name for p in sorted(db_dir.iterdir()) if p.is_file() and not p.name.startswith(".")}
+    for name in names:
+        twin = database.get(digest(Path(query_images) / name))
+        if twin is not None:
+            raise InputError(Path(query_images) / name, f"is the database image {db_dir / twin}: a query "
+                                                        "must never be a database image")
+
+
 def path_order(xy: np.ndarray) -> np.ndarray:
     """An order of the positions along a path for the on-line mode: a nearest-neighbour chain
     from the first position (each next position the nearest one not yet visited)."""

@@ -37,8 +37,21 @@ def _order(name: str) -> tuple:
             list(FAMILIES).index(fam) if fam in FAMILIES else 99, name)
 
 
-def methods_rows(methods: dict, protocol: str, families=tuple(FAMILIES)) -> list[list[object]]:
-    """One table row per method of ``families`` on one protocol."""
+def scaled_header(scaled: dict | None) -> list[str]:
+    """HEADER, plus after the metric recalls the recalls at the thresholds scaled to a capture."""
+    if not scaled:
+        return HEADER
+    sp = scaled["spacing_m"] / scaled["reference_spacing_m"]
+    extra = [f"recall ({m:.3g} m = {m0:g} m × {sp:.3g}, {d:g}°)"
+             for (m, d), (m0, _) in zip(scaled["thresholds"], THRESHOLDS)]
+    n = 1 + len(THRESHOLDS)
+    return HEADER[:n] + extra + HEADER[n:]
+
+
+def methods_rows(methods: dict, protocol: str, families=tuple(FAMILIES), scaled: bool = False
+                 ) -> list[list[object]]:
+    """One table row per method of ``families`` on one protocol (``scaled``: with the recalls at
+    the thresholds scaled to the capture, as :func:`scaled_header` heads them)."""
     rows = []
     for name in sorted(methods, key=_order):
         m, db = methods[name].get(protocol), methods[name]["database"]
@@ -46,6 +59,7 @@ def methods_rows(methods: dict, protocol: str, families=tuple(FAMILIES)) -> list
             continue
         touched = m.get("bytes_touched_mean")
         rows.append([name] + [h.percent(m.get(recall_key(*t))) for t in THRESHOLDS]
+                    + ([h.percent(r) for r in m.get("recall_scaled", [None] * len(THRESHOLDS))] if scaled else [])
                     + [m.get("median_position_error_m"), m.get("median_heading_error_deg"),
                        h.percent(m.get("failure_rate")), h.percent(m.get("region_contains_nearest_pose")),
                        db["landmarks"], db["bytes"] / 1024, m.get("descriptors_searched_mean"),
@@ -168,13 +182,20 @@ def localization_section(data: ReportData) -> tuple[h.Section, Figures]:
         "image's pose. CPU is one thread's process time per query (matching and pose).")]
     if truth:
         parts.append(_aims_text(loc.get("aims") or {}))
+    scaled = loc.get("scaled_thresholds")
+    if scaled:
+        parts.append(h.paragraph(
+            f"A capture without a grid: recall also at the metric thresholds with the distances scaled "
+            f"by its median neighbour spacing ({scaled['spacing_m']:.3g} m) over the rendered room's grid "
+            f"spacing ({scaled['reference_spacing_m']:g} m), at which the metric ones are read; angles "
+            "unchanged."))
     figs: Figures = dict(empty)
     for protocol in ("rig", "single"):
         for families, title in ((ONE_LOCALIZER, "the selection, one localizer"),
                                 (OWN_LOCALIZER, "each database with its own localizer")):
-            rows = methods_rows(methods, protocol, families)
+            rows = methods_rows(methods, protocol, families, bool(scaled))
             if rows:
-                parts.append(h.table(HEADER, rows, caption=f"{protocol} queries: {title}"))
+                parts.append(h.table(scaled_header(scaled), rows, caption=f"{protocol} queries: {title}"))
     paired = _paired_rows(loc.get("paired", {}))
     if paired:
         parts.append(h.table(["setting", "protocol", "comparison", "only the first right", "only the second right",

@@ -111,6 +111,36 @@ def test_noise_is_seeded_odometry_error_and_the_cli_reports_bad_input(tmp_path, 
         import_capture("kitti", src, tmp_path / "a")
 
 
+def test_held_out_queries_and_trajectory_never_enter_the_database(tmp_path, capsys):
+    from landmarkdb.localize.queries import read_queries
+    from landmarkdb.tracking.recording import read_recording
+    rots, centres = true_cameras(12)
+    src = kitti_folder(tmp_path / "src", rots, centres)
+    assert main(["kitti", str(src), str(tmp_path / "ds"), "--noise", "--queries", "every:3", "--trajectory",
+                 "drive", "--config", str(ROOT / "config.yaml")]) == 0
+    ds = tmp_path / "ds"
+    db = read_poses(ds / "poses.csv").column("image").to_pylist()
+    queries = read_queries(ds / "queries")
+    assert queries.images == ["000001.png", "000004.png", "000007.png", "000010.png"]  # between db images
+    assert not set(db) & set(queries.images) and len(db) == 8
+    assert sorted(p.name for p in (ds / "images").iterdir()) == db
+    truth = pq.read_table(ds / "queries" / "gt" / "cameras.parquet")
+    assert np.allclose(queries.truth_xy, np.c_[truth.column("center_x"), truth.column("center_y")])  # true, no noise
+    rec = read_recording(ds / "trajectories" / "drive")
+    assert rec.images.column("image").to_pylist() == queries.images and rec.offsets_deg == (0.0,)
+    assert np.allclose(rec.truth[:, :2], queries.truth_xy) and rec.height_m == 1.65
+    step = np.hypot(*np.diff(rec.truth[:, :2], axis=0).T)
+    assert np.all(np.abs(np.hypot(rec.odometry[:, 0], rec.odometry[:, 1]) - step) < 0.5 * step)  # noisy
+    assert not np.allclose(np.hypot(rec.odometry[:, 0], rec.odometry[:, 1]), step)
+    capsys.readouterr()
+    with pytest.raises(SystemExit):  # a trajectory is the held-out images: it needs --queries
+        main(["kitti", str(src), str(tmp_path / "bad"), "--trajectory", "drive"])
+    assert "--trajectory needs --queries" in capsys.readouterr().err and not (tmp_path / "bad").exists()
+    with pytest.raises(SystemExit):
+        main(["kitti", str(src), str(tmp_path / "bad"), "--queries", "every:1"])
+    assert "every:N with N >= 2" in capsys.readouterr().err
+
+
 FAST = {"regions": {"k": [4], "eps": [1]}, "features": {"chunks": 2}, "classes": {"blocks": 2}}
 
 

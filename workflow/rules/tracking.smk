@@ -37,6 +37,7 @@ rule trajectory_features:
     input:
         images="data/{dataset}/trajectories/{trajectory}/images",
         camera="data/{dataset}/trajectories/{trajectory}/camera.yaml",
+        database="data/{dataset}/images",
     output:
         "data/{dataset}/tracking/features/{trajectory}.parquet",
     params:

@@ -1,4 +1,5 @@
-"""Snakemake script of rule query_features: SIFT on the query images, exactly as stage features."""
+"""Snakemake script of rules query_features and trajectory_features: SIFT on the query (or
+trajectory) images, exactly as stage features, after checking that none is a database image."""
 
 from pathlib import Path
 

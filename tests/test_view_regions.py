@@ -239,3 +239,15 @@ def test_report_lists_view_settings_apart_from_the_pose_settings():
     assert "B.2_k2_e0_views" in sections.landmarks_section(data)[0].body
     assert {(g.stage, g.job) for g in stage_times(data.benchmarks)} == {("regions", "decompose"),
                                                                       ("regions", "decompose views")}
+
+
+def test_a_capture_of_one_image_per_pose_has_its_pose_graph_as_view_graph():
+    from landmarkdb.regions import view_adjacency
+    chain = sp.csr_array(sp.diags([np.ones(4), np.ones(4)], [-1, 1], shape=(5, 5)).astype(bool))
+    headings = np.array([0.4, 359.1, 2.7, 1.0, 0.0])  # a car's frames: every heading its own
+    adj = view_adjacency(chain, np.arange(5), headings)
+    assert (adj.toarray() == chain.toarray()).all()
+    # poses of several views keep the rule: a translation only at one heading
+    two = view_adjacency(sp.csr_array(np.array([[0, 1], [1, 0]], bool)), np.array([0, 0, 1, 1]),
+                         np.array([0.0, 90.0, 0.0, 45.0]))
+    assert two.toarray()[0, 2] and not two.toarray()[1, 3] and not two.toarray()[0, 3]

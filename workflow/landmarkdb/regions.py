@@ -247,6 +247,9 @@ def view_adjacency(pose_graph: sp.csr_array, view_pose: np.ndarray, view_heading
     headings sorted by yaw, cyclically (a turn in place). These are the robot's one-step moves
     between database views, so eps hops in this graph are a view's eps-neighbourhood. A pose
     without some heading has no view there: its neighbours' views at that heading miss that edge.
+    Two neighbouring poses of one view each are joined whatever their headings: a capture of one
+    image per pose (a car's frames, hand-held photographs) has no shared nominal heading, and its
+    view graph is its pose graph.
     """
     view_pose, view_heading = np.asarray(view_pose, np.int64), np.asarray(view_heading, np.float64)
     n = len(view_pose)
@@ -256,13 +259,18 @@ def view_adjacency(pose_graph: sp.csr_array, view_pose: np.ndarray, view_heading
     edges = sp.triu(pose_graph, k=1, format="coo")
     a, b = lut[edges.row], lut[edges.col]
     moved = (a >= 0) & (b >= 0)
+    views_at = np.bincount(view_pose, minlength=pose_graph.shape[0])
+    single = (views_at[edges.row] == 1) & (views_at[edges.col] == 1) & ~moved.any(axis=1)
+    at = np.full(pose_graph.shape[0], -1, np.int64)
+    at[view_pose] = np.arange(n)  # the view of a pose of one view
+    a, b = np.r_[a[moved], at[edges.row[single]]], np.r_[b[moved], at[edges.col[single]]]
     order = np.lexsort((view_heading, view_pose))  # each pose's views in yaw order
     _, start, count = np.unique(view_pose[order], return_index=True, return_counts=True)
     first, size = np.repeat(start, count), np.repeat(count, count)
     turned = order[first + (np.arange(n) - first + 1) % size]
     turns = size > 1
-    rows = np.concatenate([a[moved], order[turns]])
-    cols = np.concatenate([b[moved], turned[turns]])
+    rows = np.concatenate([a, order[turns]])
+    cols = np.concatenate([b, turned[turns]])
     adj = sp.csr_array((np.ones(2 * len(rows), bool), (np.r_[rows, cols], np.r_[cols, rows])),
                        shape=(n, n), dtype=bool)
     adj.sum_duplicates()  # a pose of two headings turns both ways along one edge

@@ -8,7 +8,8 @@ from scipy.spatial.transform import Rotation
 
 from landmarkdb.camera import Camera
 from landmarkdb.render.capture import camera_pose, plan, world_from_cam
-from landmarkdb.render.raycast import TexturePyramids, _render, in_view, project, raycast, render_image, visible
+from landmarkdb.render.raycast import (TexturePyramids, _render_reference, in_view, project, raycast, render_image,
+                                      visible)
 from landmarkdb.render.room import build_room
 from landmarkdb.render.scene import Scene, Surface
 from landmarkdb.render.textures import all_textures
@@ -152,10 +153,12 @@ def test_repeated_designs_are_labelled(tiny_preset):
     assert scene.elements[label[0]].design == e.design and repeated[0]
 
 
-def test_view_culling_keeps_every_pixel(tiny_preset):
-    """render_image intersects only the surfaces in_view: every camera of the plan gives the very
-    pixels of a render that tests every surface, and some cameras do skip surfaces (those behind
-    them or beside the frustum)."""
+def test_tiles_and_culling_keep_every_pixel(tiny_preset):
+    """render_image intersects only the surfaces in_view and fills single-surface tiles without
+    depth tests: every camera of the plan gives the pixels of the reference render that tests
+    every pixel corner against every surface, up to the interpolated mip level and light (well
+    under one grey level, a hundredth on average), and some cameras do skip
+    surfaces (those behind them or beside the frustum)."""
     scene = build_room(tiny_preset)
     pyr = TexturePyramids(all_textures(scene))
     _, cameras = plan(tiny_preset)
@@ -166,9 +169,11 @@ def test_view_culling_keeps_every_pixel(tiny_preset):
     for i in range(cameras.num_rows):
         R, t = camera_pose(cameras, i)
         R_wc = np.ascontiguousarray(R.T)
-        every = _render(R_wc, -R_wc @ t, camera.fx, camera.fy, camera.cx, camera.cy, camera.width,
-                        camera.height, 2, rects, float(scene.texels_per_m), pyr.buffer, pyr.meta,
-                        pyr.n_levels, lights, float(scene.ambient))
-        assert np.array_equal(render_image(scene, pyr, camera, R, t, 2), every), i
+        every = _render_reference(R_wc, -R_wc @ t, camera.fx, camera.fy, camera.cx, camera.cy,
+                                  camera.width, camera.height, 2, rects, float(scene.texels_per_m),
+                                  pyr.buffer, pyr.meta, pyr.n_levels, lights, float(scene.ambient))
+        fast = render_image(scene, pyr, camera, R, t, 2)
+        assert np.abs(fast - every).max() < 1.0, i
+        assert np.abs(fast - every).mean() < 0.02, i  # against sensor noise of 1 grey level
         seen.append(len(in_view(rects, camera, R, t)))
     assert max(seen) < len(rects) and min(seen) >= 1

@@ -111,8 +111,8 @@ def _bilinear(buf, off, h, w, x, y, out):
 
 
 @numba.njit(cache=True, inline="always")
-def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tmp):
-    """Colour (BGR, 0..255 float) of surface s at point p, footprint ``foot`` texels, into out."""
+def _texel(s, p, rects, tpm):
+    """Texture coordinates (level-0 texels) of point p on surface s."""
     ua = int(rects[s, 2])
     va = int(rects[s, 3])
     if rects[s, 9] > 0.5:
@@ -120,7 +120,13 @@ def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tm
     else:
         x = (p[ua] - rects[s, 4]) * tpm - 0.5
     y = (rects[s, 7] - p[va]) * tpm - 0.5
-    level = math.log2(foot) if foot > 1.0 else 0.0
+    return x, y
+
+
+@numba.njit(cache=True, inline="always")
+def _texture(s, x, y, level, buf, meta, n_levels, out, tmp):
+    """Trilinear mip-mapped colour (BGR, 0..255 float) of surface s at texel (x, y) and mip
+    ``level`` (>= 0), into out."""
     top = n_levels[s] - 1
     l0 = min(int(level), top)
     frac = level - l0 if l0 < top else 0.0
@@ -133,7 +139,12 @@ def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tm
         _bilinear(buf, meta[s, l1, 0], meta[s, l1, 1], meta[s, l1, 2], x * scale1, y * scale1, tmp)
         for c in range(3):
             out[c] = out[c] * (1.0 - frac) + tmp[c] * frac
-    # Lambertian point lights with inverse-square fall-off, plus ambient light
+
+
+@numba.njit(cache=True, inline="always")
+def _light(s, p, rects, lights, ambient):
+    """Lambertian point lights with inverse-square fall-off, plus ambient light, at point p of
+    surface s (a smooth function of p on the surface's plane)."""
     a = int(rects[s, 0])
     light = ambient
     for k in range(lights.shape[0]):
@@ -144,6 +155,16 @@ def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tm
         comp = (lights[k, a] - p[a]) * rects[s, 8]
         if comp > 0.0:
             light += lights[k, 3] * comp / (d2 * math.sqrt(d2))
+    return light
+
+
+@numba.njit(cache=True, inline="always")
+def _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tmp):
+    """Colour (BGR, 0..255 float) of surface s at point p, footprint ``foot`` texels, into out."""
+    x, y = _texel(s, p, rects, tpm)
+    level = math.log2(foot) if foot > 1.0 else 0.0
+    _texture(s, x, y, level, buf, meta, n_levels, out, tmp)
+    light = _light(s, p, rects, lights, ambient)
     for c in range(3):
         out[c] *= light
 
@@ -166,9 +187,10 @@ def _footprint(R, fx, fy, n, a, d, t, tpm):
 
 
 @numba.njit(cache=True, parallel=True)
-def _render(R, C, fx, fy, cx, cy, width, height, ss, rects, tpm, buf, meta, n_levels, lights,
-            ambient):
-    """Adaptive supersampling: a pixel whose four corner rays hit one surface is taken to lie
+def _render_reference(R, C, fx, fy, cx, cy, width, height, ss, rects, tpm, buf, meta, n_levels,
+                      lights, ambient):
+    """The reference image that :func:`_render_tiles` reproduces: every pixel corner's ray is
+    tested against every surface; a pixel whose four corner rays hit one surface is taken to lie
     wholly on it and is shaded once, with a mip level for its whole footprint; a pixel on a surface
     edge gets ss x ss samples, each with its own depth test."""
     corner = np.empty((height + 1, width + 1), np.int32)
@@ -212,6 +234,257 @@ def _render(R, C, fx, fy, cx, cy, width, height, ss, rects, tpm, buf, meta, n_le
             for ch in range(3):
                 img[r, c, ch] = acc[ch] / (n * n)
     return img
+
+
+# Tiles of TILE x TILE pixels: a tile that only one surface's image overlaps is filled without
+# depth tests, its mip level and light interpolated from its corners (both are smooth on a plane)
+# when that is checked to be accurate; any other tile is rendered pixel by pixel as the reference.
+TILE = 8
+# Largest error allowed of the interpolated mip level (levels) and light (relative), checked at
+# the tile centre: 0.005 level moves a trilinear blend by 0.5 %, 2e-4 light is 0.02 grey level at
+# 100 (the sensor noise is 1 grey level).
+_LEVEL_TOL = 0.005
+_LIGHT_TOL = 2e-4
+
+
+@numba.njit(cache=True, inline="always")
+def _nearest_among(o, d, rects, cand, n_cand):
+    """:func:`_nearest_hit` over the surfaces cand[:n_cand] (ascending, so ties break alike)."""
+    best_t = _NO_HIT
+    best_s = -1
+    for k in range(n_cand):
+        s = cand[k]
+        a = int(rects[s, 0])
+        da = d[a]
+        if da == 0.0:
+            continue
+        t = (rects[s, 1] - o[a]) / da
+        if t <= 1e-9 or t >= best_t:
+            continue
+        ua = int(rects[s, 2])
+        u = o[ua] + t * d[ua]
+        if u < rects[s, 4] or u > rects[s, 5]:
+            continue
+        va = int(rects[s, 3])
+        v = o[va] + t * d[va]
+        if v < rects[s, 6] or v > rects[s, 7]:
+            continue
+        best_t = t
+        best_s = s
+    return best_s, best_t
+
+
+@numba.njit(cache=True, inline="always")
+def _overlaps(poly, n_vert, x0, y0, x1, y1):
+    """Whether the convex polygon poly[:n_vert] (image coordinates) meets the box [x0, x1] x
+    [y0, y1]: the separating-axis test on the box's axes and the polygon's edges (a degenerate
+    polygon, a surface seen edge-on, is tested by its bounding box only)."""
+    if n_vert == 0:
+        return False
+    lo_x = hi_x = poly[0, 0]
+    lo_y = hi_y = poly[0, 1]
+    area = 0.0
+    for k in range(n_vert):
+        x, y = poly[k, 0], poly[k, 1]
+        lo_x, hi_x, lo_y, hi_y = min(lo_x, x), max(hi_x, x), min(lo_y, y), max(hi_y, y)
+        j = (k + 1) % n_vert
+        area += x * poly[j, 1] - poly[j, 0] * y
+    if hi_x < x0 or lo_x > x1 or hi_y < y0 or lo_y > y1:
+        return False
+    if abs(area) <= 1e-9 * max(1.0, (hi_x - lo_x) * (hi_y - lo_y)):
+        return True
+    sign = 1.0 if area > 0.0 else -1.0
+    for k in range(n_vert):
+        j = (k + 1) % n_vert
+        ex = poly[j, 0] - poly[k, 0]
+        ey = poly[j, 1] - poly[k, 1]
+        outside = True  # all four box corners strictly right of a counter-clockwise edge
+        for q in range(4):
+            qx = x1 if q % 2 else x0
+            qy = y1 if q // 2 else y0
+            if sign * (ex * (qy - poly[k, 1]) - ey * (qx - poly[k, 0])) >= 0.0:
+                outside = False
+                break
+        if outside:
+            return False
+    return True
+
+
+@numba.njit(cache=True, inline="always")
+def _level_light(R, C, fx, fy, cx, cy, s, u, v, rects, tpm, lights, ambient, d, p):
+    """(ray parameter, unclamped mip level, light) of the ray through pixel (u, v) on the plane
+    of surface s (extended beyond its rectangle)."""
+    _ray(R, u, v, fx, fy, cx, cy, d)
+    a = int(rects[s, 0])
+    t = (rects[s, 1] - C[a]) / d[a]
+    for i in range(3):
+        p[i] = C[i] + t * d[i]
+    foot = _footprint(R, fx, fy, 1, a, d, t, tpm)
+    return t, math.log2(foot), _light(s, p, rects, lights, ambient)
+
+
+@numba.njit(cache=True)
+def _shade_pixel(R, C, fx, fy, cx, cy, r, c, n, s0, cand, n_cand, rects, tpm, buf, meta,
+                 n_levels, lights, ambient, d, p, out, tmp, acc):
+    """The reference's colour of pixel (r, c): one sample on surface s0 (n == 1) or n x n
+    samples with their own depth tests among the candidates, into acc."""
+    acc[0] = acc[1] = acc[2] = 0.0
+    for sy in range(n):
+        v = r + (sy + 0.5) / n - 0.5
+        for sx in range(n):
+            _ray(R, c + (sx + 0.5) / n - 0.5, v, fx, fy, cx, cy, d)
+            if n == 1:
+                s = s0
+                if s < 0:
+                    continue
+                t = (rects[s, 1] - C[int(rects[s, 0])]) / d[int(rects[s, 0])]
+            else:
+                s, t = _nearest_among(C, d, rects, cand, n_cand)
+                if s < 0:
+                    continue
+            for i in range(3):
+                p[i] = C[i] + t * d[i]
+            foot = _footprint(R, fx, fy, n, int(rects[s, 0]), d, t, tpm)
+            _shade(s, p, foot, rects, tpm, buf, meta, n_levels, lights, ambient, out, tmp)
+            for ch in range(3):
+                acc[ch] += out[ch]
+    for ch in range(3):
+        acc[ch] /= n * n
+
+
+@numba.njit(cache=True, parallel=True)
+def _render_tiles(R, C, fx, fy, cx, cy, width, height, ss, rects, polys, n_verts, tpm, buf, meta,
+                  n_levels, lights, ambient):
+    """The reference's image, tile by tile (see TILE). A tile is *pure* when its four corner
+    rays hit surface s and no other surface's image (``polys``: the projected rectangles clipped
+    to the front of the camera, convex) meets it: then every ray in it hits s (the image of s is
+    convex), every pixel is shaded once on s as in the reference, and only the texture
+    coordinates are computed per pixel; the mip level and light come from bilinear interpolation
+    of the tile's corners unless that misses the exact value at the tile centre by more than
+    _LEVEL_TOL or _LIGHT_TOL. Any other tile tests its pixel corners against the surfaces whose
+    images meet it."""
+    n_s = rects.shape[0]
+    n_tr = (height + TILE - 1) // TILE
+    n_tc = (width + TILE - 1) // TILE
+    grid = np.empty((n_tr + 1, n_tc + 1), np.int32)
+    all_s = np.arange(n_s)
+    for i in numba.prange(n_tr + 1):
+        d = np.empty(3)
+        for j in range(n_tc + 1):
+            _ray(R, min(j * TILE, width) - 0.5, min(i * TILE, height) - 0.5, fx, fy, cx, cy, d)
+            grid[i, j] = _nearest_among(C, d, rects, all_s, n_s)[0]
+    img = np.zeros((height, width, 3), np.float32)
+    for i in numba.prange(n_tr):
+        d = np.empty(3)
+        p = np.empty(3)
+        out = np.zeros(3)
+        tmp = np.zeros(3)
+        acc = np.zeros(3)
+        cand = np.empty(n_s, np.int64)
+        corner = np.empty((TILE + 1, TILE + 1), np.int32)
+        lv = np.empty(4)
+        li = np.empty(4)
+        r0 = i * TILE
+        r1 = min(r0 + TILE, height)
+        for j in range(n_tc):
+            c0 = j * TILE
+            c1 = min(c0 + TILE, width)
+            n_cand = 0
+            for s in range(n_s):
+                if _overlaps(polys[s], n_verts[s], c0 - 1.0, r0 - 1.0, c1 + 0.0, r1 + 0.0):
+                    cand[n_cand] = s
+                    n_cand += 1
+            s0 = grid[i, j]
+            pure = (s0 == grid[i, j + 1] and s0 == grid[i + 1, j] and s0 == grid[i + 1, j + 1]
+                    and ((n_cand == 0 and s0 < 0) or (n_cand == 1 and cand[0] == s0)))
+            if pure and s0 < 0:
+                continue  # nothing to see: black, as the reference
+            if pure:
+                smooth = True  # are the level and light bilinear enough over the tile?
+                for k in range(4):
+                    t, lv[k], li[k] = _level_light(R, C, fx, fy, cx, cy, s0, c0 + TILE * (k % 2),
+                                                    r0 + TILE * (k // 2), rects, tpm, lights, ambient,
+                                                    d, p)
+                    smooth = smooth and t > 0.0
+                if smooth:
+                    t, lc, lic = _level_light(R, C, fx, fy, cx, cy, s0, c0 + TILE / 2, r0 + TILE / 2,
+                                              rects, tpm, lights, ambient, d, p)
+                    smooth = (abs(0.25 * (lv[0] + lv[1] + lv[2] + lv[3]) - lc) <= _LEVEL_TOL
+                              and abs(0.25 * (li[0] + li[1] + li[2] + li[3]) - lic)
+                              <= _LIGHT_TOL * lic)
+                if smooth:
+                    a = int(rects[s0, 0])
+                    for r in range(r0, r1):
+                        wy = (r - r0) / TILE
+                        for c in range(c0, c1):
+                            wx = (c - c0) / TILE
+                            _ray(R, c, r, fx, fy, cx, cy, d)
+                            t = (rects[s0, 1] - C[a]) / d[a]
+                            for k in range(3):
+                                p[k] = C[k] + t * d[k]
+                            x, y = _texel(s0, p, rects, tpm)
+                            w00 = (1.0 - wx) * (1.0 - wy)
+                            w01 = wx * (1.0 - wy)
+                            w10 = (1.0 - wx) * wy
+                            w11 = wx * wy
+                            level = w00 * lv[0] + w01 * lv[1] + w10 * lv[2] + w11 * lv[3]
+                            light = w00 * li[0] + w01 * li[1] + w10 * li[2] + w11 * li[3]
+                            _texture(s0, x, y, max(level, 0.0), buf, meta, n_levels, out, tmp)
+                            for ch in range(3):
+                                img[r, c, ch] = out[ch] * light
+                    continue
+                for r in range(r0, r1):
+                    for c in range(c0, c1):
+                        _shade_pixel(R, C, fx, fy, cx, cy, r, c, 1, s0, cand, n_cand, rects, tpm,
+                                     buf, meta, n_levels, lights, ambient, d, p, out, tmp, acc)
+                        for ch in range(3):
+                            img[r, c, ch] = acc[ch]
+                continue
+            for a in range(r1 - r0 + 1):  # a mixed tile: the reference, among the candidates
+                for b in range(c1 - c0 + 1):
+                    _ray(R, c0 + b - 0.5, r0 + a - 0.5, fx, fy, cx, cy, d)
+                    corner[a, b] = _nearest_among(C, d, rects, cand, n_cand)[0]
+            for r in range(r0, r1):
+                for c in range(c0, c1):
+                    a, b = r - r0, c - c0
+                    s = corner[a, b]
+                    n = 1
+                    if s != corner[a, b + 1] or s != corner[a + 1, b] or s != corner[a + 1, b + 1]:
+                        n = ss
+                    _shade_pixel(R, C, fx, fy, cx, cy, r, c, n, s, cand, n_cand, rects, tpm, buf,
+                                 meta, n_levels, lights, ambient, d, p, out, tmp, acc)
+                    for ch in range(3):
+                        img[r, c, ch] = acc[ch]
+    return img
+
+
+def surface_images(rects: np.ndarray, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray,
+                   near: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """Each surface's image: its rectangle clipped to z_cam >= ``near`` and projected, a convex
+    polygon of up to 5 vertices in pixel coordinates (polys (n, 5, 2), n_verts (n,); 0 vertices:
+    wholly behind the camera). Every pixel whose ray hits the surface lies in it."""
+    axis, u_axis, v_axis = rects[:, 0].astype(int), rects[:, 2].astype(int), rects[:, 3].astype(int)
+    corners = np.zeros((len(rects), 4, 3))
+    rows = np.arange(len(rects))
+    for k, (u, v) in enumerate(((4, 6), (5, 6), (5, 7), (4, 7))):
+        corners[rows, k, axis] = rects[:, 1]
+        corners[rows, k, u_axis] = rects[:, u]
+        corners[rows, k, v_axis] = rects[:, v]
+    pc = corners @ np.asarray(R_cw, np.float64).T + np.asarray(t_cw, np.float64)
+    polys = np.zeros((len(rects), 5, 2))
+    n_verts = np.zeros(len(rects), np.int64)
+    for s in range(len(rects)):
+        kept = []  # Sutherland-Hodgman against the plane z = near
+        for k in range(4):
+            a, b = pc[s, k], pc[s, (k + 1) % 4]
+            if a[2] >= near:
+                kept.append(a)
+            if (a[2] >= near) != (b[2] >= near):
+                kept.append(a + (b - a) * (near - a[2]) / (b[2] - a[2]))
+        for k, q in enumerate(kept):
+            polys[s, k] = camera.fx * q[0] / q[2] + camera.cx, camera.fy * q[1] / q[2] + camera.cy
+        n_verts[s] = len(kept)
+    return polys, n_verts
 
 
 @numba.njit(cache=True, parallel=True)
@@ -265,10 +538,13 @@ def render_image(scene: Scene, pyramids: TexturePyramids, camera: Camera, R_cw: 
     lights = np.array([[*li.position, li.intensity] for li in scene.lights], np.float64).reshape(-1, 4)
     rects = scene.rect_array()
     seen = in_view(rects, camera, R_cw, t_cw)
-    return _render(R_wc, C, camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height,
-                   int(supersampling), np.ascontiguousarray(rects[seen]), float(scene.texels_per_m),
-                   pyramids.buffer, np.ascontiguousarray(pyramids.meta[seen]),
-                   np.ascontiguousarray(pyramids.n_levels[seen]), lights, float(scene.ambient))
+    rects = np.ascontiguousarray(rects[seen])
+    polys, n_verts = surface_images(rects, camera, R_cw, t_cw)
+    return _render_tiles(R_wc, C, camera.fx, camera.fy, camera.cx, camera.cy, camera.width,
+                         camera.height, int(supersampling), rects, polys, n_verts,
+                         float(scene.texels_per_m), pyramids.buffer,
+                         np.ascontiguousarray(pyramids.meta[seen]),
+                         np.ascontiguousarray(pyramids.n_levels[seen]), lights, float(scene.ambient))
 
 
 def raycast(scene: Scene, camera: Camera, R_cw: np.ndarray, t_cw: np.ndarray,

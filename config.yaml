@@ -195,8 +195,8 @@ classes:
 # Pairs of images of different poses with >= min_correspondences correspondences (shared classes,
 # and descriptor matches between nominally overlapping images) get a robust essential matrix
 # (plus homography hypotheses on planar scenes); quaternion rotation fit, then translation fit
-# over pose positions, then a similarity onto the nominal x, y of poses.csv. Cross-checked with COLMAP's incremental and global
-# mappers on the same keypoints and matches (data/<dataset>/colmap/, openable in COLMAP's GUI).
+# over pose positions, then a similarity onto the nominal x, y of poses.csv. Cross-checked with COLMAP's mappers (poses.colmap.mappers)
+# on the same keypoints and matches (data/<dataset>/colmap/, openable in COLMAP's GUI).
 poses:
   seed: 0                     # seeds the eigensolver start vector and COLMAP's RANSAC and mappers
   pairs:
@@ -235,6 +235,12 @@ poses:
   colmap:
     min_num_inliers: 15       # COLMAP two-view verification: fewest inliers of a verified pair (COLMAP default 15)
     max_error_px: 4.0         # COLMAP two-view verification: RANSAC threshold (px; COLMAP default 4)
+    # Which mappers cross-check our fit (each one is scored in the report when listed). global
+    # only: on room it registers all four components correctly in half the incremental mapper's
+    # time, while the incremental one builds a wrong model of component 2 under every option
+    # tried, so it costs the default run its longest job for a number that is known wrong;
+    # list incremental too to compare both.
+    mappers: [global]         # any of incremental, global
     # Mapper options, by their pycolmap name (dotted for nested ones; every other one is COLMAP's
     # default). The cross-check runs once per image-graph component (one per heading on room),
     # each mapper on 1 thread (byte-identical reruns).

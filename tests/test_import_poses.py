@@ -130,8 +130,9 @@ def test_real_capture_runs_end_to_end_with_defaults(tmp_path, name, fmt, every):
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     poses = json.loads((root / "data" / "real" / "metrics" / "poses.json").read_text())["poses"]
     n = len(read_poses(root / "data" / "real" / "poses.csv"))
-    assert all(poses[m]["reference"] == "truth" for m in ("ours", "colmap_incremental", "colmap_global"))
-    assert max(poses[m]["registered"] for m in ("colmap_incremental", "colmap_global")) >= 0.8 * n
+    colmap = [m for m in ("colmap_incremental", "colmap_global") if m in poses]  # poses.colmap.mappers
+    assert colmap and all(poses[m]["reference"] == "truth" for m in ("ours", *colmap))
+    assert max(poses[m]["registered"] for m in colmap) >= 0.8 * n
     ours = poses["ours"]  # loose: castle-P19 measured 19/19, 0.35 deg, 0.13 m (extent 44 m)
     assert ours["registered"] >= 0.8 * n
     assert ours["rot_err_deg_median"] < 2.0 and ours["pos_err_m_median"] < 1.0

@@ -56,6 +56,21 @@ def test_without_truth_methods_are_compared_with_each_other():
     assert all(with_truth[k]["reference"] == "truth" for k in methods)
 
 
+def test_global_mapper_alone_is_scored_and_is_the_reference_without_truth():
+    """poses.colmap.mappers: [global] (the default) runs no incremental mapper: the global model
+    is scored, ours is compared with it, and no incremental entry or speedup is invented."""
+    q, c, reg = poses(8, 3)
+    methods = {"ours": (q, c, reg), "colmap_global": (q, c, reg)}
+    timings = {"pairs": {"seconds": 2.0, "candidates": 5, "estimated": 5, "inliers_median": 30},
+               "colmap_database": {"verify_seconds": 3.0, "verified_pairs": 5},
+               "ours": {"fit_seconds": 1.0},
+               "colmap_global": {"map_seconds": 4.0, "points3D": 10}}
+    m = poses_metrics(methods, timings)
+    assert m["ours"]["reference"] == "colmap_global" and m["colmap_global"]["reference"] == "ours"
+    assert "colmap_incremental" not in m and "speedup_vs_colmap_incremental" not in m
+    assert m["colmap_global"]["seconds"] == 7.0 and m["speedup_vs_colmap_global"] == 7.0 / 3.0
+
+
 def test_a_straight_drive_is_compared_by_its_rotations_and_a_lean_is_seen():
     # centres on a line leave a similarity of the centres free to turn about the line: a
     # reconstruction leaning by 3° about the driving direction must still score zero error

@@ -203,7 +203,7 @@ def poses_gather_inputs(wildcards):
     if config["poses"]["refine"]["enabled"]:
         inputs["ours_refined"] = f"{root}/poses/ours_refined.parquet"
         inputs["ours_refined_summary"] = f"{root}/poses/ours_refined.json"
-    for mapper in ("incremental", "global"):
+    for mapper in config["poses"]["colmap"]["mappers"]:
         inputs[f"colmap_{mapper}"] = f"{root}/poses/colmap_{mapper}.parquet"
         inputs[f"colmap_{mapper}_summary"] = f"{root}/poses/colmap_{mapper}.json"
     truth = f"{root}/gt/cameras.parquet"

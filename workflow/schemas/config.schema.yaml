@@ -302,10 +302,15 @@ properties:
       colmap:
         type: object
         additionalProperties: false
-        required: [min_num_inliers, max_error_px, incremental, global]
+        required: [min_num_inliers, max_error_px, mappers, incremental, global]
         properties:
           min_num_inliers: {type: integer, minimum: 5}
           max_error_px: {$ref: "#/$defs/positive"}
+          mappers:  # the COLMAP mappers run and scored
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [incremental, global]}
           incremental: {$ref: "#/$defs/colmap_options"}
           global: {$ref: "#/$defs/colmap_options"}
   simulate:

@@ -8,7 +8,7 @@ from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.dataset import read_poses
 from landmarkdb.logs import log
-from landmarkdb.poses.metrics import ESTIMATES, OPTIONAL, poses_metrics
+from landmarkdb.poses.metrics import COLMAP_METHODS, OPTIONAL, poses_metrics
 from landmarkdb.poses.tables import (poses_table, read_method, read_models, read_reason,
                                      read_truth)
 
@@ -17,7 +17,8 @@ def main(snakemake):
     inp, out = snakemake.input, snakemake.output
     snap = snakemake.config["pose_graph"]["snap_spacing"]  # only the image names are used here
     names = read_poses(inp.poses, snap).column("image").to_pylist()
-    present = [*ESTIMATES, *(m for m in OPTIONAL if m in inp.keys())]
+    colmap = [m for m in COLMAP_METHODS if m in inp.keys()]  # config poses.colmap.mappers
+    present = ["ours", *colmap, *(m for m in OPTIONAL if m in inp.keys())]
     tables = {m: read_parquet(inp[m]) for m in present}
     methods = {m: read_method(tables[m], names, inp[m]) for m in present}
     models = {m: read_models(tables[m], names, inp[m]) for m in present}
@@ -25,12 +26,10 @@ def main(snakemake):
         methods["truth"] = read_truth(read_parquet(inp.truth), names, inp.truth)
     load = lambda path: json.loads(open(path).read())  # noqa: E731
     timings = {"pairs": load(inp.pairs), "colmap_database": load(inp.database),
-               "ours": load(inp.ours_summary),
-               "colmap_incremental": load(inp.colmap_incremental_summary),
-               "colmap_global": load(inp.colmap_global_summary)}
+               "ours": load(inp.ours_summary)} | {m: load(inp[f"{m}_summary"]) for m in colmap}
     if "ours_refined" in methods:
         timings["ours_refined"] = load(inp.ours_refined_summary)
-    metrics = poses_metrics(methods, timings, {m: models[m] for m in ESTIMATES[1:]})
+    metrics = poses_metrics(methods, timings, {m: models[m] for m in colmap})
     for method, m in metrics.items():
         log.info("%s: %s", method, m)
     table = pa.concat_tables([poses_table(m, names, *methods[m],

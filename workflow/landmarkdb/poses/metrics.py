@@ -82,7 +82,7 @@ def _collinear(points: np.ndarray) -> bool:
     return bool(sv[1] < 0.1 * sv[0])
 
 
-ESTIMATES = ("ours", "colmap_incremental", "colmap_global")
+COLMAP_METHODS = ("colmap_incremental", "colmap_global")  # those of config poses.colmap.mappers run
 OPTIONAL = ("ours_refined",)  # present when its rule ran (poses.refine.enabled)
 
 
@@ -90,19 +90,24 @@ def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
                   timings: dict[str, dict], models: dict[str, np.ndarray] | None = None) -> dict:
     """The ``poses`` metrics section: per method its errors, registered count and seconds.
 
-    Errors are against "truth" when it is among ``methods``; otherwise ours and COLMAP's global
-    model are compared with COLMAP's incremental model, and that one with ours. ``seconds`` is
-    the time from the same matches to poses: ours = pair estimation + fit, ours_refined = that
-    plus the bundle adjustment, COLMAP = its two-view verification + mapping (the parts are
-    reported too). ``models`` gives per COLMAP method the model of every image (see
-    :func:`compare`); its ``models`` list then holds every model built (``timings[m]["models"]``,
-    one registering fewer than 3 images unscored) with its component and COLMAP index.
+    ``methods`` holds "ours", the COLMAP methods that ran (any of COLMAP_METHODS) and the
+    OPTIONAL ones that ran. Errors are against "truth" when it is among ``methods``; otherwise
+    ours and the other COLMAP models are compared with the first COLMAP model (incremental when
+    it ran), and that one with ours. ``seconds`` is the time from the same matches to poses:
+    ours = pair estimation + fit, ours_refined = that plus the bundle adjustment, COLMAP = its
+    two-view verification + mapping (the parts are reported too). ``models`` gives per COLMAP
+    method the model of every image (see :func:`compare`); its ``models`` list then holds every
+    model built (``timings[m]["models"]``, one registering fewer than 3 images unscored) with its
+    component and COLMAP index.
     """
     models = models or {}
+    colmap = [m for m in COLMAP_METHODS if m in methods]
     out: dict = {"images": int(len(next(iter(methods.values()))[2]))}
-    for m in (*ESTIMATES, *(m for m in OPTIONAL if m in methods)):
-        ref = "truth" if "truth" in methods else ("ours" if m == "colmap_incremental"
-                                                  else "colmap_incremental")
+    for m in ("ours", *colmap, *(m for m in OPTIONAL if m in methods)):
+        if "truth" in methods:
+            ref = "truth"
+        else:
+            ref = "ours" if m == colmap[0] else colmap[0]
         out[m] = compare(*methods[m], *methods[ref], model=models.get(m)) | {"reference": ref}
     pairs, database = timings["pairs"], timings["colmap_database"]
     ours = timings["ours"]
@@ -112,7 +117,7 @@ def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
         refined = timings["ours_refined"]
         out["ours_refined"] |= {"seconds": out["ours"]["seconds"] + refined["refine_seconds"]
                                 } | refined
-    for m in ESTIMATES[1:]:
+    for m in colmap:
         t = timings[m]
         out[m] |= {"seconds": database["verify_seconds"] + t["map_seconds"],
                    "verify_seconds": database["verify_seconds"], "map_seconds": t["map_seconds"],
@@ -126,6 +131,6 @@ def poses_metrics(methods: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
     out["pairs"] = {"candidates": pairs["candidates"], "estimated": pairs["estimated"],
                     "inliers_median": pairs["inliers_median"],
                     "colmap_verified": database["verified_pairs"]}
-    out["speedup_vs_colmap_incremental"] = (out["colmap_incremental"]["seconds"]
-                                            / out["ours"]["seconds"])
+    for m in colmap:  # speedup_vs_colmap_incremental, speedup_vs_colmap_global
+        out[f"speedup_vs_{m}"] = out[m]["seconds"] / out["ours"]["seconds"]
     return out

@@ -248,9 +248,10 @@ def poses_section(data: ReportData) -> tuple[h.Section, Figures]:
         extra.append(f"Image pairs: {h.fmt(q.get('candidates'))} candidates, {h.fmt(q.get('estimated'))} "
                      f"with a relative pose (median {h.fmt(q.get('inliers_median'))} inliers), "
                      f"{h.fmt(q.get('colmap_verified'))} verified by COLMAP.")
-    if p.get("speedup_vs_colmap_incremental") is not None:
-        extra.append(f"Ours is {h.fmt(p['speedup_vs_colmap_incremental'])}× as fast as COLMAP's "
-                     "incremental mapper.")
+    for mapper in ("incremental", "global"):  # the mappers that ran (poses.colmap.mappers)
+        if p.get(f"speedup_vs_colmap_{mapper}") is not None:
+            extra.append(f"Ours is {h.fmt(p[f'speedup_vs_colmap_{mapper}'])}× as fast as COLMAP's "
+                         f"{mapper} mapper.")
     extra += _unregistered_and_tilt(p.get("ours"))
     if extra:
         parts.append(h.paragraph(" ".join(extra)))

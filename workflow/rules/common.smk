@@ -60,8 +60,11 @@ def pose_counts_param(wildcards):
     or pose_graph.scale_counts off), so that grids are untouched."""
     if pose_graph_param(wildcards) is None or not config["pose_graph"]["scale_counts"]:
         return None
-    return {"block": config["filter"]["block"], "min_poses": config["filter"]["min_poses"],
-            "delta": config["regions"]["delta"]}
+    return {
+        "block": config["filter"]["block"],
+        "min_poses": config["filter"]["min_poses"],
+        "delta": config["regions"]["delta"],
+    }
 
 
 def dataset_inputs(dataset):

@@ -282,6 +282,22 @@ regions:
                               # features seen from adjacent headings: none on room (60 deg field of
                               # view, headings 90 deg apart), where eps 1 leaves no view k-coverable
 
+# --- Our algorithm's improvement phase, the same for regions and simulate ----------------------
+# SC+LS's result is improved by price and branch on the original instance
+# (landmarkdb/decomposition/colgen.py): column generation for the LP relaxation of the set cover
+# over all valid regions (the columns found by an exact pricing search; its dual gives a proven
+# lower bound), then a MILP over the columns found; the result replaces SC+LS's only if it has
+# fewer regions and every hole <= delta. Iteration and node limits only, no time limits, so that
+# results do not depend on the machine's load. null switches the phase off.
+decomposition:
+  improve:
+    rounds: 30                # column-generation rounds (master LP + pricing search + hole cuts)
+    columns: 200              # columns (and hole cuts) added per round, the most violated first
+    pricing_nodes: 200000     # search nodes per pricing run; beyond it the bound uses the unexplored
+                              # nodes' weights (still proven, weaker) and the round adds what it found
+    mip_max_nodes: 2000       # branch-and-bound nodes of each improvement MILP (HiGHS mip_max_nodes)
+    cut_rounds: 10            # MILP rounds that add hole cuts for holes > delta (bounded holes)
+
 # --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
 # Mixture distributions are lists of components {p: weight, uniform: [low, high]} or
 # {p: weight, normal: [mean, sd]}; weights sum to 1. Counts round normal samples to the nearest

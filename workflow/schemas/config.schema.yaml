@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: landmarkdb pipeline configuration (config.yaml)
 type: object
 additionalProperties: false
-required: [dataset, render, features, pose_graph, classes, filter, regions, poses, simulate, localize]
+required: [dataset, render, features, pose_graph, classes, filter, regions, poses, decomposition, simulate, localize]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -185,6 +185,23 @@ properties:
       block: {type: integer, minimum: 1}
       trim_min_neighbours: {type: integer, minimum: 0, maximum: 8}
       trim_include_self: {type: boolean}
+  decomposition:  # our algorithm's improvement phase (landmarkdb.decomposition.colgen.ColgenParams)
+    type: object
+    additionalProperties: false
+    required: [improve]
+    properties:
+      improve:
+        oneOf:
+          - type: "null"  # off: SC+LS's own result
+          - type: object
+            additionalProperties: false
+            required: [rounds, columns, pricing_nodes, mip_max_nodes, cut_rounds]
+            properties:
+              rounds: {type: integer, minimum: 1}
+              columns: {type: integer, minimum: 1}
+              pricing_nodes: {type: integer, minimum: 1}
+              mip_max_nodes: {type: integer, minimum: 1}
+              cut_rounds: {type: integer, minimum: 1}
   regions:
     type: object
     additionalProperties: false

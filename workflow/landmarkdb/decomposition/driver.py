@@ -16,6 +16,11 @@ for the poses that the expanded regions still leave without an ε-ball inside a 
 0-instance ``world``; ``params`` (``SolverParams``) carries the algorithm-specific parameters (C's
 ``phi``), so that ``decompose`` runs every algorithm through the registry. Other solvers (e.g. an
 exact MILP) can be registered beside the thesis's six.
+
+``improve`` (``colgen.ColgenParams``, config.yaml ``decomposition.improve``) adds our improvement
+phase to the algorithms of ``IMPROVED`` with bounded holes: price and branch on the original
+instance (``colgen``), whose result replaces the decomposition only when it has fewer regions and
+every hole ≤ δ. None (the default for direct calls) leaves the algorithm's own result.
 """
 
 from __future__ import annotations
@@ -27,6 +32,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..world import Decomposition, World
+from .colgen import ColgenParams, improve as improve_by_colgen
 from .growing import grow
 from .holes import bound_holes, check_holes, hole_components
 from .ours import sc_ls
@@ -53,6 +59,8 @@ ALGORITHMS: dict[str, Algorithm] = {
     "SC+LS": _without_params(sc_ls),  # ours, not the thesis's (see ``ours``)
 }
 
+IMPROVED = ("SC+LS",)  # algorithms that get the improvement phase when ``improve`` is given
+
 
 def decompose(
     world: World,
@@ -63,11 +71,13 @@ def decompose(
     rng: np.random.Generator | int | None = None,
     phi: float = 0.85,
     holes: str = "bounded",
+    improve: ColgenParams | None = None,
 ) -> Decomposition:
     """An ε-overlapping decomposition of the k-coverable poses with k-feature landmarks.
 
     ``rng`` breaks ties (a Generator, a seed, or None for seed 0); ``phi`` is checked for every
-    algorithm and used by "C" only; ``holes`` is "bounded" or "thesis" (module docstring).
+    algorithm and used by "C" only; ``holes`` is "bounded" or "thesis"; ``improve`` the limits of the
+    improvement phase of ``IMPROVED`` algorithms with bounded holes (module docstring).
     """
     if algorithm not in ALGORITHMS:
         raise InputError("algorithm", f"unknown {algorithm!r}; choose from {', '.join(ALGORITHMS)}")
@@ -81,6 +91,8 @@ def decompose(
     dec = bound_holes(reduced, eliminate_redundant(solve(reduced, k, delta, rng), world.n_poses),
                       k, delta, rng)
     dec = expand(world, Decomposition(dec.regions, dec.features), eps)
+    if improve is not None and algorithm in IMPROVED:
+        dec = improve_by_colgen(world, k, eps, delta, dec, improve)[0]
     return Decomposition(dec.regions, dec.features, hole_components(world, dec.regions, k, eps), [])
 
 

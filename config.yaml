@@ -297,6 +297,9 @@ decomposition:
                               # nodes' weights (still proven, weaker) and the round adds what it found
     mip_max_nodes: 2000       # branch-and-bound nodes of each improvement MILP (HiGHS mip_max_nodes)
     cut_rounds: 10            # MILP rounds that add hole cuts for holes > delta (bounded holes)
+    smoothing: 0.5            # dual smoothing (Wentges): price at this mix of the best bound's duals and
+                              # the master's; without it the bound zig-zags (rect Type 2: 17-34 over
+                              # 16 rounds at master ~68)
 
 # --- Target "simulate": random 2-D worlds of thesis §8.1-8.2 and their decompositions --------
 # Mixture distributions are lists of components {p: weight, uniform: [low, high]} or

@@ -1,91 +1,121 @@
-"""Is "10 % below the best of the six" achievable? Lower bounds on the optimum of whole worlds.
+"""How far from optimal are the decompositions of whole worlds? Proven lower bounds per world.
 
-``solve_exact`` on a whole simulated world: the candidate family (every non-dominated component
-of a k-feature intersection) is complete, so HiGHS's dual bound L (the LP relaxation at least,
-tightened by branch and bound within ``--time-limit``) is a lower bound on the minimum number of
-regions, and "optimal" means the whole world's optimum is proven. At δ > 0 the bound comes from
-the lazy hole cuts added so far (a relaxation of the bounded-holes problem, so still a lower
-bound). The target is impossible on a world where 0.9 x (best of the six) < L. Printed per world:
-poses, candidates, seconds of the candidate search and of the MILP, status, optimum (if found),
-L, the best of the six, SC+LS; then per setting and δ the means and the worlds where the target
-is impossible. The candidate search must finish within ``--node-limit`` nodes (Type 2 features,
-seen from large areas, need far more than Type 1: status "candidate limit", no bound).
+For each world and δ (bounded holes): B.2, SC+LS without and with the improvement phase
+(config.yaml ``decomposition.improve``: price and branch, ``decomposition/colgen.py``), and the
+column-generation lower bound L (``colgen``, computed by the improvement phase itself, seeded with SC+LS's
+decomposition): a proven lower bound on the minimum number of regions of the whole
+world, whatever the size of the candidate family. Its own gap: ``lp`` is Σy / U of the best
+round, ``master`` the last restricted LP's optimum (the LP relaxation over the rows used lies in
+[lp, master]; equal when ``converged``). CPU seconds by ``time.process_time``. One line per world
+(a resumable record with ``--out``), then per setting and δ the means and ratios to L.
 
-    .venv/bin/python benchmarks/bound.py --worlds 10 [--first-world 1000] [--deltas 0 3 9]
-        [--settings rect-type1 irregular-type1] [--time-limit 60] [--node-limit 5000000]
+    nice -n 10 .venv/bin/python benchmarks/bound.py --worlds 10 [--first-world 1000]
+        [--deltas 0 3] [--settings rect-type1 ...] [--out record.jsonl]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
+import time
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from landmarkdb.decomposition import decompose
-from landmarkdb.decomposition.exact import solve_exact
-from landmarkdb.simulator.summary import OURS, THESIS_ALGORITHMS
-from landmarkdb.simulator.runs import algorithm_rng, warm_up
+from landmarkdb.decomposition import check_decomposition, decompose, hole_components, k_coverable
+from landmarkdb.decomposition.colgen import ColgenParams
+from landmarkdb.decomposition.colgen import improve as colgen_improve
+from landmarkdb.world import Decomposition
 from landmarkdb.simulator import generate_world, settings_from_config, world_rng
+from landmarkdb.simulator.runs import _stats, algorithm_rng, warm_up
 
 ROOT = Path(__file__).resolve().parents[1]
+NAMES = ("B.2", "SC+LS", "SC+LS+PB")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--worlds", type=int, default=10)
     ap.add_argument("--first-world", type=int, default=1000)
-    ap.add_argument("--deltas", type=int, nargs="+", default=[0])
+    ap.add_argument("--deltas", type=int, nargs="+", default=[0, 3])
     ap.add_argument("--settings", nargs="*", help="setting names (default: all)")
-    ap.add_argument("--time-limit", type=float, default=60.0)
-    ap.add_argument("--node-limit", type=int, default=5_000_000)
+    ap.add_argument("--out", type=Path, help="JSON lines record; worlds already in it are skipped")
     args = ap.parse_args()
-    sim = yaml.safe_load((ROOT / "config.yaml").read_text())["simulate"]
-    k, eps, algorithms = sim["k"], sim["eps"], [*THESIS_ALGORITHMS, OURS]
+    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+    sim = config["simulate"]
+    improve = ColgenParams.from_config(config["decomposition"]["improve"])
+    k, eps = sim["k"], sim["eps"]
     settings = settings_from_config(sim)
-    warm_up(algorithms, k, eps)
-    print(f"k = {k}, eps = {eps}, bounded holes; worlds {args.first_world}-"
-          f"{args.first_world + args.worlds - 1}")
-    print("| setting | world | delta | poses | candidates | search s | MILP s | status | optimum "
-          "| bound L | best of six | 0.9 x best < L | " + OURS + " |")
-    print("|---" * 13 + "|")
-    summary = []
+    warm_up(["B.2", "SC+LS"], k, eps)
+    done = []
+    if args.out and args.out.exists():
+        done = [json.loads(line) for line in args.out.read_text().splitlines() if line.strip()]
+    have = {(r["setting"], r["world"], r["delta"]) for r in done}
+    records = list(done)
     for name in args.settings or settings:
         p = settings[name]
-        per_delta: dict[int, list] = {d: [] for d in args.deltas}
         for w in range(args.first_world, args.first_world + args.worlds):
+            if all((name, w, d) in have for d in args.deltas):
+                continue
             world, _ = generate_world(p, world_rng(sim["seed"], p.setting, w))
+            need = k_coverable(world, k, eps)
             for delta in args.deltas:
-                counts = {a: len(decompose(world, a, k, eps, delta, phi=sim["phi"],
-                                           rng=algorithm_rng(sim["seed"], p.setting, w,
-                                                             sim["algorithms"].index(a))))
-                          for a in algorithms}
-                best = min(THESIS_ALGORITHMS, key=lambda a: counts[a])
-                res = solve_exact(world, k, eps, time_limit=args.time_limit,
-                                  node_limit=args.node_limit, delta=delta)
-                bound = res.bound
-                impossible = bound is not None and 0.9 * counts[best] < bound
-                per_delta[delta].append((counts[best], counts[OURS], bound, res.regions,
-                                         impossible))
-                print(f"| {name} | {w} | {delta} | {world.n_poses} | {res.candidates} "
-                      f"| {res.candidate_seconds:.1f} | {res.milp_seconds:.1f} | {res.status} "
-                      f"| {res.regions if res.regions is not None else '-'} "
-                      f"| {'-' if bound is None else f'{bound:.1f}'} | {best} {counts[best]} "
-                      f"| {'yes' if impossible else 'no'} | {counts[OURS]} |", flush=True)
-        for delta, rs in per_delta.items():
-            bounds = [r[2] for r in rs if r[2] is not None]
-            opts = [r[3] for r in rs if r[3] is not None]
-            summary.append(
-                f"| {name} | {delta} | {np.mean([r[0] for r in rs]):.1f} "
-                f"| {np.mean([r[1] for r in rs]):.1f} "
-                f"| {np.mean(bounds) if bounds else float('nan'):.1f} ({len(bounds)}) "
-                f"| {np.mean(opts) if opts else float('nan'):.1f} ({len(opts)}) "
-                f"| {sum(r[4] for r in rs)} / {len(rs)} |")
-    print("\n| setting | delta | best of six (mean) | " + OURS + " (mean) | bound L (mean, worlds) "
-          "| MILP solution (mean, worlds) | worlds where 0.9 x best < L |")
-    print("|---" * 7 + "|")
-    print("\n".join(summary))
+                if (name, w, delta) in have:
+                    continue
+                rec = {"setting": name, "world": w, "delta": delta, "poses": world.n_poses}
+                decs = {}
+                for algorithm in ("B.2", "SC+LS"):
+                    rng = algorithm_rng(sim["seed"], p.setting, w, sim["algorithms"].index(algorithm))
+                    start = time.process_time()
+                    decs[algorithm] = decompose(world, algorithm, k, eps, delta, rng=rng,
+                                                phi=sim["phi"])
+                    rec[algorithm] = {"seconds": time.process_time() - start}
+                # decompose(..., improve=improve) runs exactly this on SC+LS's result; called
+                # directly, it also returns the bound it computed on the way
+                start = time.process_time()
+                better, b = colgen_improve(world, k, eps, delta, decs["SC+LS"], improve)
+                rec["SC+LS+PB"] = {"seconds": rec["SC+LS"]["seconds"] + time.process_time() - start}
+                decs["SC+LS+PB"] = Decomposition(better.regions, better.features,
+                                                 hole_components(world, better.regions, k, eps), [])
+                for name_, dec in decs.items():
+                    problems = check_decomposition(world, dec, k, eps, delta)
+                    if problems:
+                        raise RuntimeError(f"{name_} invalid: {problems}")
+                    stats = _stats(world, need, dec, eps)
+                    rec[name_].update({"regions": stats["regions"], "coverage": stats["coverage"],
+                                       "largest_hole": stats["largest_hole"]})
+                rec["bound"] = dataclasses.asdict(b)
+                records.append(rec)
+                print(json.dumps(rec), flush=True)
+                if args.out:
+                    with args.out.open("a") as fh:
+                        fh.write(json.dumps(rec) + "\n")
+    summary(records)
+
+
+def summary(records: list[dict]) -> None:
+    names = NAMES
+    print("\n| setting | delta | worlds | " + " | ".join(
+        f"{n} regions / ratio to L / coverage / largest hole / CPU s" for n in names)
+        + " | L (mean) | L's gap: mean master / L | converged |")
+    print("|---" * (6 + len(names)) + "|")
+    keys = sorted({(r["setting"], r["delta"]) for r in records})
+    for setting, delta in keys:
+        rs = [r for r in records if r["setting"] == setting and r["delta"] == delta]
+        bounds = np.array([r["bound"]["bound"] for r in rs], dtype=float)
+        cells = []
+        for n in names:
+            regions = np.array([r[n]["regions"] for r in rs], dtype=float)
+            cells.append(f"{regions.mean():.1f} / {regions.sum() / bounds.sum():.3f} / "
+                         f"{np.mean([r[n]['coverage'] for r in rs]):.3f} / "
+                         f"{max(r[n]['largest_hole'] for r in rs)} / "
+                         f"{np.median([r[n]['seconds'] for r in rs]):.1f}")
+        gap = np.mean([r["bound"]["master"] / max(r["bound"]["bound"], 1) for r in rs])
+        print(f"| {setting} | {delta} | {len(rs)} | " + " | ".join(cells)
+              + f" | {bounds.mean():.1f} | {gap:.3f} | {sum(r['bound']['converged'] for r in rs)}"
+              f" / {len(rs)} |")
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ def kept(table: pa.Table, m: pa.Table) -> pa.Table:
 
 
 def params(delta: int = 0) -> RegionParams:
-    return RegionParams(delta=delta, holes="bounded", seed=0, phi=0.85, connectivity=4, graph=None)
+    return RegionParams(delta=delta, holes="bounded", seed=0, phi=0.85, connectivity=4, graph=None, improve=None)
 
 
 def test_view_graph_is_the_cartesian_product_of_grid_and_heading_cycle():

@@ -21,6 +21,7 @@ import scipy.sparse as sp
 
 from .dataset import line_numbers, pose_rows
 from .decomposition import check_decomposition, coverage, decompose, largest_hole
+from .decomposition.colgen import ColgenParams
 from .errors import InputError
 from .pose_graph import PositionGraph, pose_adjacency
 from .world import Decomposition, World
@@ -93,6 +94,7 @@ class RegionParams:
     phi: float
     connectivity: int
     graph: PositionGraph | None  # a dataset without a grid: the position graph
+    improve: ColgenParams | None  # our algorithm's improvement phase (config.yaml decomposition.improve)
 
 
 def dataset_world(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,
@@ -109,7 +111,7 @@ def checked_decomposition(world: World, algorithm: str, k: int, eps: int, params
                           what: str) -> Decomposition:
     """One setting's decomposition of ``world``, checked; an invalid one is a RuntimeError."""
     dec = decompose(world, algorithm, k, eps, params.delta, np.random.default_rng(params.seed), params.phi,
-                    params.holes)
+                    params.holes, params.improve)
     problems = check_decomposition(world, dec, k, eps, params.delta, params.holes)
     if problems:
         raise RuntimeError(f"{algorithm} produced an invalid {what}: {problems[:3]}")

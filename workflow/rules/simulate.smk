@@ -8,6 +8,7 @@ rule simulate_worlds:
         "data/sim/worlds/{setting}/{chunk}.parquet",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
         worlds=lambda w: sim_chunk_worlds(int(w.chunk)),
     log:
         "data/sim/logs/worlds/{setting}/{chunk}.log",
@@ -24,6 +25,7 @@ rule simulate_decompose:
         "data/sim/decompositions/{setting}/{chunk}.parquet",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
     log:
         "data/sim/logs/decompose/{setting}/{chunk}.log",
     benchmark:
@@ -39,6 +41,7 @@ rule simulate_optimum:
         "data/sim/optimum/{setting}.parquet",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
     log:
         "data/sim/logs/optimum/{setting}.log",
     benchmark:
@@ -55,6 +58,7 @@ rule simulate_gather:
         "data/sim/decompositions.parquet",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
     log:
         "data/sim/logs/gather.log",
     script:
@@ -69,6 +73,7 @@ rule simulate_report:
         metrics="reports/sim/metrics.json",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
     log:
         "data/sim/logs/report.log",
     script:
@@ -80,6 +85,7 @@ rule simulate_plot:
         "reports/sim/world.png",
     params:
         simulate=config["simulate"],
+        improve=config["decomposition"]["improve"],
     log:
         "data/sim/logs/plot.log",
     script:

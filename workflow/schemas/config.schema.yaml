@@ -195,13 +195,14 @@ properties:
           - type: "null"  # off: SC+LS's own result
           - type: object
             additionalProperties: false
-            required: [rounds, columns, pricing_nodes, mip_max_nodes, cut_rounds]
+            required: [rounds, columns, pricing_nodes, mip_max_nodes, cut_rounds, smoothing]
             properties:
               rounds: {type: integer, minimum: 1}
               columns: {type: integer, minimum: 1}
               pricing_nodes: {type: integer, minimum: 1}
               mip_max_nodes: {type: integer, minimum: 1}
               cut_rounds: {type: integer, minimum: 1}
+              smoothing: {type: number, minimum: 0, exclusiveMaximum: 1}
   regions:
     type: object
     additionalProperties: false

@@ -7,6 +7,7 @@ import numpy as np
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
+from landmarkdb.decomposition.colgen import ColgenParams
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
@@ -22,7 +23,8 @@ def main(snakemake):
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
     setting = RegionParams(p.delta, p.holes, p.seed, p.phi, p.connectivity,
-                           PositionGraph(**p.graph) if p.graph else None)
+                           PositionGraph(**p.graph) if p.graph else None,
+                           ColgenParams.from_config(p.improve))
     world, classes, dec = decompose_dataset(poses, index, np.asarray(vis.column("class")), algorithm, k, eps,
                                             setting)
     entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes)
@@ -33,7 +35,7 @@ def main(snakemake):
                     f" over its whole {eps}-neighbourhood" if eps else "", why)
     log.info("%s k=%d eps=%d delta=%d (%s holes): %s", algorithm, k, eps, p.delta, p.holes, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "holes": p.holes, "seed": p.seed,
-              "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
+              "phi": p.phi, "improve": p.improve, "connectivity": p.connectivity, "snap_spacing": p.snap,
               **graph_provenance(p.graph)}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})

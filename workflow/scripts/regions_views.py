@@ -6,6 +6,7 @@ import json
 from landmarkdb import stage
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import CLASSES_SCHEMA, VISIBILITY_SCHEMA
+from landmarkdb.decomposition.colgen import ColgenParams
 from landmarkdb.dataset import read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
@@ -24,7 +25,8 @@ def main(snakemake):
         read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA),
         {"poses": inp.poses, "classes": inp.classes, "visibility": inp.visibility})
     setting = RegionParams(p.delta, p.holes, p.seed, p.phi, p.connectivity,
-                           PositionGraph(**p.graph) if p.graph else None)
+                           PositionGraph(**p.graph) if p.graph else None,
+                           ColgenParams.from_config(p.improve))
     world, classes, dec = decompose_views_dataset(poses, views, view_index, class_id, algorithm, k, eps, setting)
     entry = regions_summary(world, dec, algorithm, k, eps, p.delta, p.holes, nodes="views")
     if entry["regions"] == 0:
@@ -35,7 +37,7 @@ def main(snakemake):
     log.info("%s k=%d eps=%d delta=%d (%s holes), %d views: %s", algorithm, k, eps, p.delta, p.holes,
              len(views), entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "nodes": "views", "delta": p.delta, "holes": p.holes,
-              "seed": p.seed, "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
+              "seed": p.seed, "phi": p.phi, "improve": p.improve, "connectivity": p.connectivity, "snap_spacing": p.snap,
               **graph_provenance(p.graph)}
     write_parquet(view_regions_table(dec, views, poses["pose"], classes), out.regions, stage="regions",
                   params=params, inputs={"visibility": inp.visibility, "classes": inp.classes, "poses": inp.poses})

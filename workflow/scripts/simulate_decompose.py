@@ -8,7 +8,7 @@ from landmarkdb.simulator.runs import SimParams, decompose_batch
 
 def main(snakemake):
     sim, source = snakemake.params.simulate, snakemake.input[0]
-    table = decompose_batch(SimParams.from_config(sim), snakemake.wildcards.setting, read_parquet(source), source)
+    table = decompose_batch(SimParams.from_config(sim, snakemake.params.improve), snakemake.wildcards.setting, read_parquet(source), source)
     keys = ("k", "eps", "delta", "bounded_deltas", "phi", "algorithms", "seed")
     write_parquet(table, snakemake.output[0], stage="simulate_decompose",
                   params={key: sim[key] for key in keys}, inputs={"worlds": source})

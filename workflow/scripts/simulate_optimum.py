@@ -8,7 +8,7 @@ from landmarkdb.simulator.runs import SimParams, optimum_batch
 def main(snakemake):
     sim = snakemake.params.simulate
     batches = ((source, read_parquet(source)) for source in snakemake.input)
-    table = optimum_batch(SimParams.from_config(sim), snakemake.wildcards.setting, batches)
+    table = optimum_batch(SimParams.from_config(sim, snakemake.params.improve), snakemake.wildcards.setting, batches)
     keys = ("k", "eps", "phi", "algorithms", "seed", "first_world", "optimum")
     inputs = {f"worlds_{i}": p for i, p in enumerate(snakemake.input)}
     write_parquet(table, snakemake.output[0], stage="simulate_optimum",

@@ -8,7 +8,7 @@ from landmarkdb.simulator.runs import SimParams, plot_decomposition
 def main(snakemake):
     sim = snakemake.params.simulate
     plot = sim["plot"]
-    fig = plot_decomposition(SimParams.from_config(sim), plot["setting"], plot["world"], plot["algorithm"])
+    fig = plot_decomposition(SimParams.from_config(sim, snakemake.params.improve), plot["setting"], plot["world"], plot["algorithm"])
     with atomic_path(snakemake.output[0]) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
 

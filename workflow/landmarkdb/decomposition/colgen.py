@@ -74,6 +74,7 @@ class ColgenParams:
     pricing_nodes: int     # search nodes per pricing run (beyond: U from the unexplored nodes)
     mip_max_nodes: int     # branch-and-bound nodes of each improvement MILP
     cut_rounds: int        # lazy hole-cut rounds of the improvement MILP (δ > 0)
+    smoothing: float       # Wentges dual smoothing: weight of the best bound's duals (0: none)
 
     @classmethod
     def from_config(cls, improve: Mapping[str, Any] | None) -> "ColgenParams | None":
@@ -81,7 +82,8 @@ class ColgenParams:
         if improve is None:
             return None
         return cls(**{f: int(improve[f]) for f in
-                      ("rounds", "columns", "pricing_nodes", "mip_max_nodes", "cut_rounds")})
+                      ("rounds", "columns", "pricing_nodes", "mip_max_nodes", "cut_rounds")},
+                   smoothing=float(improve["smoothing"]))
 
 
 @dataclass(frozen=True)
@@ -455,6 +457,18 @@ def _column_generation(world: World, k: int, eps: int, delta: int, dec: Decompos
     arrays = (inc.adj_ptr, inc.adj_idx, inc.vis_ptr, inc.vis_idx, inc.feat_ptr, inc.feat_idx)
     rvis_ptr, rvis_idx = rvis.indptr.astype(np.int64), rvis.indices.astype(np.int32)
     best_lb, master, converged, nodes_total, rounds, best_rows = 0.0, np.inf, False, 0, 0, 0
+    def price(y: np.ndarray):
+        """(found sets, their weights, nodes, U) for row weights y ≥ 0."""
+        pos = np.flatnonzero(y > 0)
+        pose_rows = sp.csr_array(sp.csr_array(rows.members[pos]).T)  # weighted poses -> rows
+        u = np.asarray(pose_rows @ y[pos], dtype=np.float64)
+        found, weights, nodes, rest = _price(
+            k, eps, arrays, rvis_ptr, rvis_idx, u, pose_rows.indptr.astype(np.int64),
+            pose_rows.indices.astype(np.int64), y[pos].astype(np.float64), params.pricing_nodes,
+            params.columns)
+        return found, list(weights), nodes, max(max(weights, default=0.0), rest, 1.0)
+
+    center = np.zeros(0)
     for rounds in range(1, params.rounds + 1):
         cover = pool.cover()
         a = rows.matrix(cover)
@@ -462,30 +476,30 @@ def _column_generation(world: World, k: int, eps: int, delta: int, dec: Decompos
             raise RuntimeError("internal: the starting decomposition leaves a row of the bound's "
                                "LP uncovered")
         master, x, y = _master(a)
-        pos = np.flatnonzero(y > 0)
-        members = sp.csr_array(rows.members[pos])
-        pose_rows = sp.csr_array(members.T)  # weighted poses -> their weighted rows
-        u = np.asarray(pose_rows @ y[pos], dtype=np.float64)
-        found, weights, nodes, rest = _price(
-            k, eps, arrays, rvis_ptr, rvis_idx, u, pose_rows.indptr.astype(np.int64),
-            pose_rows.indices.astype(np.int64), y[pos].astype(np.float64), params.pricing_nodes,
-            params.columns)
-        nodes_total += nodes
-        top = max(max(weights, default=0.0), rest, 1.0)
-        lb = float(y.sum()) / top
-        if lb > best_lb:
-            best_lb, best_rows = lb, len(rows)
-        order = np.argsort(-np.asarray(weights), kind="mergesort")[:params.columns]
-        new_columns = pool.add([np.asarray(found[i], dtype=np.int64) for i in order])
-        priced_out = top <= 1.0 + _TOL
+        center = np.r_[center, np.zeros(len(y) - len(center))]  # new rows start at weight 0
+        # Wentges smoothing: price at a point between the best bound's weights and the master's
+        # duals (any y >= 0 gives a valid bound); the plain duals only when that adds nothing.
+        tried = [params.smoothing * center + (1 - params.smoothing) * y, y] if center.any() else [y]
+        new_columns, priced_out, top = 0, False, 1.0
+        for point in tried:
+            found, weights, nodes, top = price(point)
+            nodes_total += nodes
+            lb = float(point.sum()) / top
+            if lb > best_lb:
+                best_lb, best_rows, center = lb, len(rows), point
+            order = np.argsort(-np.asarray(weights), kind="mergesort")[:params.columns]
+            new_columns = pool.add([np.asarray(found[i], dtype=np.int64) for i in order])
+            priced_out = point is y and top <= 1.0 + _TOL
+            if new_columns:
+                break
         new_rows = 0
         if priced_out:  # only cuts for a master that is the LP optimum over the rows
             z = np.asarray(cover @ x)
             new_rows = rows.add(rows.separate(z, cover, x, params.columns))
         converged = priced_out and new_rows == 0
         _LOG.debug("round %d: rows %d, columns %d, master %.3f, bound %.3f (U %.3f, %d nodes), "
-                   "+%d columns, +%d rows", rounds, len(rows), a.shape[1], master, lb, top, nodes,
-                   new_columns, new_rows)
+                   "+%d columns, +%d rows", rounds, len(rows), a.shape[1], master, best_lb, top,
+                   nodes, new_columns, new_rows)
         if converged or (new_columns == 0 and new_rows == 0):
             break
     bound = int(np.ceil(best_lb - 1e-6))

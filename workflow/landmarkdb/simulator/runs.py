@@ -35,6 +35,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..decomposition import (Incidence, check_decomposition, components, coverage, decompose,
                             eps_covered, k_coverable)
+from ..decomposition.colgen import ColgenParams
 from ..decomposition.exact import solve_exact
 from ..errors import InputError
 from ..logs import log
@@ -94,10 +95,12 @@ def _stats(world: World, need: np.ndarray, dec: Decomposition, eps: int) -> dict
 
 
 def measure(world: World, need: np.ndarray, algorithm: str, k: int, eps: int, delta: int,
-            holes: str, phi: float, rng: np.random.Generator, check: bool) -> dict:
-    """Run and time one algorithm; its measurement fields (``need``: the k-coverable mask)."""
+            holes: str, phi: float, rng: np.random.Generator, check: bool,
+            improve: ColgenParams | None = None) -> dict:
+    """Run and time one algorithm; its measurement fields (``need``: the k-coverable mask;
+    ``improve``: the improvement phase of ``decompose``)."""
     start = time.process_time()
-    dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi, holes=holes)
+    dec = decompose(world, algorithm, k, eps, delta, rng=rng, phi=phi, holes=holes, improve=improve)
     seconds = time.process_time() - start
     if check:
         problems = check_decomposition(world, dec, k, eps, delta, holes)
@@ -116,7 +119,7 @@ def _base(name: str, setting: int, w: int, instance: str, world: World) -> dict:
 
 def world_rows(name: str, setting: int, w: int, world: World, algorithms: Sequence[str], k: int,
                eps: int, runs: Sequence[tuple[int, str]], phi: float, seed: int,
-               check: bool) -> list[dict]:
+               check: bool, improve: ColgenParams | None = None) -> list[dict]:
     """Measurement rows of every algorithm in every (δ, hole mode) run on one whole world."""
     base = _base(name, setting, w, "world", world)
     need = k_coverable(world, k, eps)
@@ -124,7 +127,7 @@ def world_rows(name: str, setting: int, w: int, world: World, algorithms: Sequen
     for delta, holes in runs:
         for i, algorithm in enumerate(algorithms):
             fields = measure(world, need, algorithm, k, eps, delta, holes, phi,
-                             algorithm_rng(seed, setting, w, i), check)
+                             algorithm_rng(seed, setting, w, i), check, improve)
             rows.append({**base, "delta": delta, "holes": holes, "algorithm": algorithm, **fields})
     return rows
 
@@ -147,7 +150,8 @@ def window(world: World, grid_ij: np.ndarray, side: int, rng: np.random.Generato
 
 def optimum_rows(name: str, setting: int, w: int, world: World, grid_ij: np.ndarray, side: int,
                  algorithms: Sequence[str], k: int, eps: int, phi: float, seed: int,
-                 time_limit: float, node_limit: int) -> list[dict]:
+                 time_limit: float, node_limit: int, improve: ColgenParams | None = None
+                 ) -> list[dict]:
     """The exact optimum of a window of one world at δ = 0 and every algorithm on that window.
 
     Each row carries the optimum (when a solution exists) and the MILP status; the row of
@@ -170,7 +174,7 @@ def optimum_rows(name: str, setting: int, w: int, world: World, grid_ij: np.ndar
              "seconds": res.candidate_seconds + res.milp_seconds}]
     for i, algorithm in enumerate(algorithms):
         fields = measure(sub, need, algorithm, k, eps, 0, "bounded", phi,
-                         algorithm_rng(seed, setting, w, i), True)
+                         algorithm_rng(seed, setting, w, i), True, improve)
         rows.append({**base, "algorithm": algorithm, **fields})
     return rows
 
@@ -222,14 +226,16 @@ class SimParams:
     window: int
     time_limit_s: float
     node_limit: int
+    improve: ColgenParams | None  # our algorithm's improvement phase (config.yaml decomposition.improve)
 
     @classmethod
-    def from_config(cls, sim: Mapping[str, Any]) -> "SimParams":
+    def from_config(cls, sim: Mapping[str, Any], improve: Mapping[str, Any] | None) -> "SimParams":
+        """From config.yaml's ``simulate`` and ``decomposition.improve`` sections."""
         opt = sim["optimum"]
         return cls(settings_from_config(sim), int(sim["seed"]), tuple(sim["algorithms"]), int(sim["k"]),
                    int(sim["eps"]), int(sim["delta"]), tuple(int(d) for d in sim["bounded_deltas"]),
                    float(sim["phi"]), int(sim["first_world"]), int(opt["worlds"]), int(opt["window"]),
-                   float(opt["time_limit_s"]), int(opt["node_limit"]))
+                   float(opt["time_limit_s"]), int(opt["node_limit"]), ColgenParams.from_config(improve))
 
     def setting(self, name: str, source: str = "config.yaml:simulate.settings") -> SettingParams:
         """The setting called ``name``; an error naming ``source`` when there is none."""
@@ -267,7 +273,7 @@ def decompose_batch(params: SimParams, name: str, batch: pa.Table, source: str) 
     rows = []
     for n, (w, world, _) in enumerate(unbatch(batch, source)):
         new = world_rows(name, setting, w, world, params.algorithms, params.k, params.eps, params.runs,
-                         params.phi, params.seed, n % CHECK_EVERY == 0)
+                         params.phi, params.seed, n % CHECK_EVERY == 0, params.improve)
         log.info("%s world %d: %s", name, w, ", ".join(
             f"{r['algorithm']}@{r['holes']} {r['delta']} {r['regions']}" for r in new))
         rows += new
@@ -285,7 +291,8 @@ def optimum_batch(params: SimParams, name: str, batches: Iterable[tuple[str, pa.
             if w >= params.first_world + params.optimum_worlds:
                 continue
             new = optimum_rows(name, setting, w, world, ij, params.window, params.algorithms, params.k,
-                               params.eps, params.phi, params.seed, params.time_limit_s, params.node_limit)
+                               params.eps, params.phi, params.seed, params.time_limit_s, params.node_limit,
+                               params.improve)
             exact = next(r for r in new if r["algorithm"] == EXACT)
             log.info("%s world %d window (%d poses): %s %s regions in %.1f s; %s", name, w,
                      exact["poses"], exact["optimum_status"], exact["optimum"], exact["seconds"],
@@ -303,7 +310,8 @@ def plot_decomposition(params: SimParams, name: str, w: int, algorithm: str):
     setting = params.setting(name, "config.yaml:simulate.plot.setting").setting
     world, geometry = params.world(name, w)
     rng = algorithm_rng(params.seed, setting, w, params.algorithms.index(algorithm))
-    dec = decompose(world, algorithm, params.k, params.eps, params.delta, rng=rng, phi=params.phi)
+    dec = decompose(world, algorithm, params.k, params.eps, params.delta, rng=rng, phi=params.phi,
+                    improve=params.improve)
     title = (f"setting {setting} ({name}), world {w}: {algorithm}, {len(dec)} regions, coverage "
              f"{coverage(world, dec, params.k, params.eps):.2f} (k={params.k}, eps={params.eps}, "
              f"holes bounded by delta={params.delta})")

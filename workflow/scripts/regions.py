@@ -8,6 +8,7 @@ from landmarkdb import stage
 from landmarkdb.capture_scale import dataset_counts
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
+from landmarkdb.decomposition.colgen import ColgenParams
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.logs import log
 from landmarkdb.pose_graph import PositionGraph, graph_provenance
@@ -27,7 +28,8 @@ def main(snakemake):
     delta = p.delta if counts is None else counts.delta
     if counts is not None:
         log.info("%s", counts.why())
-    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph)
+    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph,
+                           ColgenParams.from_config(p.improve))
     world, classes, dec = decompose_dataset(poses, index, np.asarray(vis.column("class")), algorithm, k, eps,
                                             setting)
     entry = regions_summary(world, dec, algorithm, k, eps, delta, p.holes)
@@ -36,7 +38,8 @@ def main(snakemake):
     log.info("%s k=%d eps=%d delta=%d (%s holes): %s", algorithm, k, eps, delta, p.holes, entry)
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "holes": p.holes, "seed": p.seed,
               "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
-              **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()})}
+              **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()}),
+              **({} if ColgenParams.from_config(p.improve) is None else {"improve": p.improve})}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

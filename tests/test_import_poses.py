@@ -141,34 +141,57 @@ def test_held_out_queries_and_trajectory_never_enter_the_database(tmp_path, caps
     assert "every:N with N >= 2" in capsys.readouterr().err
 
 
-FAST = {"regions": {"k": [4], "eps": [1]}, "features": {"chunks": 2}, "classes": {"blocks": 2}}
+# One region setting (measured on both captures), localized and tracked; fewer jobs per stage.
+SETTING = "SC+LS_k10_e1"
+FAST = {"regions": {"k": [10], "eps": [1], "views": {"k": [4], "eps": [0]}}, "features": {"chunks": 2},
+        "classes": {"blocks": 2}, "localize": {"settings": [SETTING]},
+        "tracking": {"databases": ["full", SETTING]}}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name,fmt,every", [("castle-P19", "strecha", 1), ("kitti-seq1", "kitti", 2)])
-def test_real_capture_runs_end_to_end_with_defaults(tmp_path, name, fmt, every):
-    """castle-P19 (19 hand-held photographs, ~6 m apart) in full; kitti-seq1 every second frame
-    (26 frames 2.4 m apart: half the time). Nominal poses with 5 cm / 2 deg noise; defaults."""
+@pytest.mark.parametrize("name,fmt", [("castle-P19", "strecha"), ("kitti-seq1", "kitti")])
+def test_real_capture_runs_end_to_end_with_defaults(tmp_path, name, fmt):
+    """Import to report on a real capture with the default config: every third image held out as a
+    query (kitti-seq1: also as a one-camera trajectory), nominal poses with 5 cm / 2 deg noise.
+    Measured with the full defaults (castle-P19: 13 database images and 6 queries, kitti-seq1: 34
+    and 17): the filter keeps 362 and 774 classes (min_poses scaled 16 -> 3), SC+LS k10 eps1 covers
+    9 of 13 and 33 of 34 poses with 60 and 360 landmarks; the full database localizes 3 of 6 and 17
+    of 17 queries within (0.25 m, 2 deg), the region database 2 of 6 and 17 of 17; the single-frame
+    tracker on the region database keeps 95 % of kitti's frames within (0.2 m, 6 deg)."""
     if not (REAL / name).is_dir():
         pytest.skip(f"real capture {REAL / name} not found (clone the repository beside shared/, "
                     "or set LANDMARKDB_REAL)")
     root = copy_workflow(tmp_path / "repo")
-    import_capture(fmt, REAL / name, root / "data" / "real", noise=True, every=every, symlink=True)
+    ds = root / "data" / "real"
+    assert main([fmt, str(REAL / name), str(ds), "--noise", "--symlink", "--queries", "every:3",
+                 "--config", str(root / "config.yaml")] + (["--trajectory", "drive"] if fmt == "kitti" else [])) == 0
     (tmp_path / "fast.yaml").write_text(yaml.safe_dump(FAST))
     run = snakemake(root, "--cores", "2", "--configfile", str(tmp_path / "fast.yaml"), "--config",
-                    "dataset=real", timeout=1500)
+                    "dataset=real", timeout=2400)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
-    poses = json.loads((root / "data" / "real" / "metrics" / "poses.json").read_text())["poses"]
-    n = len(read_poses(root / "data" / "real" / "poses.csv"))
-    colmap = [m for m in ("colmap_incremental", "colmap_global") if m in poses]  # poses.colmap.mappers
-    assert colmap and all(poses[m]["reference"] == "truth" for m in ("ours", *colmap))
-    assert max(poses[m]["registered"] for m in colmap) >= 0.8 * n
-    ours = poses["ours"]  # loose: castle-P19 measured 19/19, 0.35 deg, 0.13 m (extent 44 m)
-    assert ours["registered"] >= 0.8 * n
-    assert ours["rot_err_deg_median"] < 2.0 and ours["pos_err_m_median"] < 1.0
-    # Too few poses for the thesis's 16-pose filter: the run says which setting to lower.
-    filtering = json.loads((root / "data" / "real" / "metrics" / "filtering.json").read_text())
-    if filtering["filtering"]["classes_after"] == 0:
-        assert "lower filter." in filtering["filtering"]["nothing_left"]
+    metrics = json.loads((root / "reports" / "real" / "metrics.json").read_text())
+    n = len(read_poses(ds / "poses.csv"))
+    poses = metrics["poses"]
+    assert poses["ours"]["reference"] == "truth" and poses["colmap_global"]["registered"] >= 0.6 * n
+    ours = poses["ours"]  # measured: castle 9 of 13 at 0.21 deg, 8 cm; kitti 34 of 34 at 0.16 deg, 10 cm
+    assert ours["registered"] >= 0.6 * n and ours["rot_err_deg_median"] < 1.0 and ours["pos_err_m_median"] < 0.5
+    filtering = metrics["filtering"]
+    assert filtering["scaled_counts"]["min_poses"] == 3 and filtering["classes_after"] > 100
+    regions = pq.read_table(ds / "regions" / f"{SETTING}.parquet")
+    assert len(set(regions.column("pose").to_pylist())) >= n / 2  # regions cover half the poses
+    assert pq.read_table(ds / "landmarks" / f"{SETTING}.parquet").num_rows >= 10
+    loc = metrics["localization"]
+    assert loc["truth"] and loc["scaled_thresholds"]["spacing_m"] > 1.0
+    queries = loc["methods"]["full"]["single"]["queries"]
+    assert queries == (6 if fmt == "strecha" else 17)
+    full = loc["methods"]["full"]["single"]["recall_0.25m_2deg"]
+    region = loc["methods"][f"regions_{SETTING}"]["single"]["recall_0.25m_2deg"]
+    assert full >= (0.3 if fmt == "strecha" else 0.8) and region >= (0.15 if fmt == "strecha" else 0.8)
+    assert {f"{m}_{SETTING}" for m in ("kcover", "ilp", "random")} <= set(loc["methods"])
+    if fmt == "kitti":
+        tracking = metrics["tracking"]["methods"]
+        assert tracking[f"single-forward-{SETTING}"]["within_share"] >= 0.8
+        assert tracking["single-forward-full"]["within_share"] >= 0.8
+        assert any(m.startswith("mcl-forward") for m in tracking)
     html = (root / "reports" / "real" / "index.html").read_text()
-    assert "pose graph (no grid indices)" in html
+    assert "pose graph (no grid indices)" in html and "pose counts scaled to the capture" in html

@@ -36,7 +36,8 @@ def copy_workflow(dest: Path) -> Path:
 
     The copy's config.yaml decomposes only the first two k and eps of the regions grid: every
     region or landmark job costs seconds of interpreter start-up, and 2 x 2 settings per
-    algorithm exercise the same code as the full grid.
+    algorithm exercise the same code as the full grid. It cross-checks with both COLMAP mappers
+    (the default runs the global one only), so that the tests cover the incremental one too.
     """
     import shutil
 
@@ -44,6 +45,7 @@ def copy_workflow(dest: Path) -> Path:
     shutil.copy2(ROOT / "Snakefile", dest / "Snakefile")
     cfg = yaml.safe_load((ROOT / "config.yaml").read_text())
     cfg["regions"]["k"], cfg["regions"]["eps"] = cfg["regions"]["k"][:2], cfg["regions"]["eps"][:2]
+    cfg["poses"]["colmap"]["mappers"] = ["incremental", "global"]
     (dest / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     shutil.copytree(ROOT / "workflow", dest / "workflow",
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info"))

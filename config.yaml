@@ -530,7 +530,15 @@ tracking:
     kidnap_prior: 0.05        # share of a uniform density over the free floor in the predicted belief
     estimate_radius_m: 0.4    # estimate: mean of the particles this close to the densest one (m)
     estimate_radius_deg: 20.0 # ... and this close in heading (deg)
-    sigma_px: 3.0             # observation likelihood: reprojection noise of a right match (px)
+    mixture: balance          # weights of the motion and dual samples: balance (one importance weight
+                              # p(y|s) Bel(s) / (phi Bel(s) + (1 - phi) q_dual(s)) for every sample) or
+                              # separate (each set normalised on its own, the dual set always 1 - phi of
+                              # the mass: wrong hypotheses of a forward camera's few matches then take
+                              # over; landmarkdb.tracking.mcl)
+    sigma_px: 15.0            # observation likelihood: reprojection noise of a right match (px): the
+                              # recording's own camera error (1 deg yaw jitter per image, ~10 px at this
+                              # focal length) plus the 3-D points' error; 3 px made one frame's likelihood too
+                              # sharp for a smooth cloud (room walk-c, forward camera: 52 % within, 82 % at 15)
     outlier_prob: 0.5         # ... prior probability that a match is wrong (uniform over the image)
   ekf:                        # EKF with the map's 3-D points known (landmarkdb.tracking.ekf)
     sigma_px: 3.0             # measurement noise (px)
@@ -538,6 +546,23 @@ tracking:
     measurements: 3           # active variant: landmarks measured per frame, most uncertain first (seed 002)
     init_sigma_m: 0.3         # covariance at the first fix: position sd (m)
     init_sigma_deg: 10.0      # ... heading sd (deg)
+    # relocalization: a filter that has lost track (a kidnapping, a wrong first fix) sees every
+    # right match outside its gate, and without a restart it never recovers
+    min_gated: 2              # a frame fails the gate test when fewer of its matches pass the gate
+                              # (2: one wrong match passing by chance does not hide a lost filter)
+    relocalize_after: 3       # ... and after this many consecutive failing frames the filter restarts
+                              # from the frame's single-frame fix (a few frames: one bad frame is no loss)
+    fix_min_inliers: 5        # a fix (start or restart): the best pair hypothesis, accepted when at
+                              # least this many matches reproject within fix_max_error_px of it
+    fix_max_error_px: 6.0     # ... (px; the localizer's inlier threshold, localize.localizer.max_error_px)
+  switching:                  # region switching (tracker mcl-switch, region databases only;
+                              # landmarkdb.tracking.switching): a located cloud matches only the landmarks
+                              # of the regions it is in and their overlap neighbours, and skips the dual
+                              # proposal; otherwise the whole database and the full sigma-MCL step
+    concentrated_share: 0.8   # located: at least this share of the particles within the estimate radii
+    min_explained: 4          # ... and at least this many of the frame's matches within max_error_px of
+                              # the estimate (fewer: the robot left the searched regions or was carried off)
+    max_error_px: 6.0         # ... (px; the localizer's inlier threshold)
   protocol:
     kidnap_fraction: 0.5      # the robot is carried away before this share of the frames (0 = never)
     kidnap_min_distance_m: 2.0  # ... to a recorded frame at least this far from where it was (m)

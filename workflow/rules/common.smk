@@ -10,6 +10,7 @@ from landmarkdb.dataset import has_grid_indices
 from landmarkdb.errors import InputError
 from landmarkdb.pose_graph import position_graph_settings
 from landmarkdb.render.presets import preset_problems
+from landmarkdb.tracking.databases import region_setting
 
 # Our check first: it names every offending key in one line each (and checks preset geometry);
 # snakemake's validate then applies the same schema as the workflow's formal contract.
@@ -326,6 +327,15 @@ def dataset_tracking(wildcards):
     return {**TRK, "trajectories": {wildcards.dataset: own} if own is not None else {}}
 
 
+TRAJECTORY_SHAPE = ("seed", "floor", "path", "odometry")  # the tracking keys a rendered trajectory depends on
+
+
+def trajectory_tracking(wildcards):
+    """What shapes a rendered trajectory (its path, odometry and images): tuning a tracker must not
+    re-render the trajectories."""
+    return {**{k: TRK[k] for k in TRAJECTORY_SHAPE}, "trajectories": dataset_tracking(wildcards)["trajectories"]}
+
+
 TRAJECTORY_NAME = r"[A-Za-z0-9-]+"  # the wildcard `trajectory` of rules/tracking.smk
 TRACKERS = ["mcl", "ekf-active", "ekf-all", "single"]
 TRACK_CAMERAS = ["rig", "forward"]
@@ -354,12 +364,13 @@ def tracking_outputs(dataset):
     out = []
     for t in trajectories(dataset):
         out.append(f"{root}/odometry_{t}.parquet")
-        out += [
-            f"{root}/{m}-{c}-{d}_{t}.parquet"
-            for d in TRK["databases"]
-            for m in TRACKERS
-            for c in TRACK_CAMERAS
-        ]
+        for d in TRK["databases"]:
+            regional = d != "full" and region_setting(d) == d  # region switching needs regions
+            out += [
+                f"{root}/{m}-{c}-{d}_{t}.parquet"
+                for m in TRACKERS + (["mcl-switch"] if regional else [])
+                for c in TRACK_CAMERAS
+            ]
     return out
 
 
@@ -384,16 +395,20 @@ def trajectory_files(wildcards):
 
 
 def tracking_database_inputs(wildcards):
+    """A tracking job's inputs: the trajectory, its features and what builds the named database
+    (landmarkdb.tracking.databases: a region setting's or a same-size baseline's regions table).
+    The fitted poses are ours (poses/ours.parquet, only the cameras' height is read), so tracking
+    does not wait for the COLMAP cross-check, and no landmarks table: no tracker uses model views."""
     root = f"data/{wildcards.dataset}"
     inputs = {
         **trajectory_files(wildcards),
         "features": f"{root}/tracking/features/{wildcards.trajectory}.parquet",
         "members": f"{root}/localization/members.parquet",
         "points": f"{root}/points.parquet",
-        "fitted": f"{root}/poses.parquet",
+        "fitted": f"{root}/poses/ours.parquet",
         "poses": f"{root}/poses.csv",
     }
-    if wildcards.database != "full":
-        inputs["landmarks"] = f"{root}/landmarks/{wildcards.database}.parquet"
-        inputs["regions"] = f"{root}/regions/{wildcards.database}.parquet"
+    setting = region_setting(wildcards.database)
+    if setting is not None:
+        inputs["regions"] = f"{root}/regions/{setting}.parquet"
     return inputs

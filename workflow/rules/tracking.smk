@@ -1,12 +1,13 @@
 # Stage "tracking": trajectories of a moving robot (rendered for a preset, or a user's own
 # under data/<d>/trajectories/<name>/), their SIFT features, and every tracker on every configured
-# database: sigma-MCL, EKF (active, all), the single-frame localizer, each with the rig and with the
-# forward camera alone, and dead reckoning; metrics fragment and report section.
+# database (full, region settings, same-size baselines): sigma-MCL, EKF (active, all), the
+# single-frame localizer, each with the rig and with the forward camera alone, sigma-MCL with region
+# switching on the region databases, and dead reckoning; metrics fragment and report section.
 
 
 wildcard_constraints:
     trajectory=TRAJECTORY_NAME,
-    database=r"full|[A-Za-z0-9.+\-]+_k\d+_e\d+",
+    database=r"full|((kcover|random|ilp)_)?[A-Za-z0-9.+\-]+_k\d+_e\d+(_views)?",
 
 
 rule render_trajectory:
@@ -22,7 +23,7 @@ rule render_trajectory:
         dataset="|".join(re.escape(p) for p in PRESETS) or "^$",
     params:
         preset=lambda w: PRESETS[w.dataset],
-        tracking=dataset_tracking,
+        tracking=trajectory_tracking,
         frames=lambda w: TRK["trajectories"][w.dataset]["frames"][w.trajectory],
     threads: workflow.cores
     log:
@@ -54,12 +55,12 @@ rule tracking_database:
         unpack(tracking_database_inputs),
     output:
         **{
-            f"{m}_{c}": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.parquet"
+            f"{output_key(m)}_{c}": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.parquet"
             for m in TRACKERS
             for c in TRACK_CAMERAS
         },
         **{
-            f"{m}_{c}_seconds": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.seconds.json"
+            f"{output_key(m)}_{c}_seconds": f"data/{{dataset}}/tracking/{m}-{c}-{{database}}_{{trajectory}}.seconds.json"
             for m in TRACKERS
             for c in TRACK_CAMERAS
         },
@@ -73,6 +74,36 @@ rule tracking_database:
         "data/{dataset}/logs/tracking/{database}_{trajectory}.log",
     benchmark:
         "data/{dataset}/benchmarks/tracking/{database}_{trajectory}.tsv"
+    script:
+        "../scripts/tracking_run.py"
+
+
+# Region switching matches each frame against the landmarks its particle cloud's regions hold, so
+# it cannot share the other trackers' one matching per frame: a job of its own, region databases only.
+rule tracking_switching:
+    input:
+        unpack(tracking_database_inputs),
+    output:
+        **{
+            f"mcl_switch_{c}": f"data/{{dataset}}/tracking/mcl-switch-{c}-{{database}}_{{trajectory}}.parquet"
+            for c in TRACK_CAMERAS
+        },
+        **{
+            f"mcl_switch_{c}_seconds": f"data/{{dataset}}/tracking/mcl-switch-{c}-{{database}}_{{trajectory}}.seconds.json"
+            for c in TRACK_CAMERAS
+        },
+    wildcard_constraints:
+        database=r"[A-Za-z0-9.+\-]+_k\d+_e\d+(_views)?",
+    params:
+        tracking=dataset_tracking,
+        localize=LOC,
+        folder=lambda w: f"data/{w.dataset}/trajectories/{w.trajectory}",
+        floor_preset=lambda w: PRESETS.get(w.dataset),
+        snap=pose_snap,
+    log:
+        "data/{dataset}/logs/tracking/switch_{database}_{trajectory}.log",
+    benchmark:
+        "data/{dataset}/benchmarks/tracking/switch_{database}_{trajectory}.tsv"
     script:
         "../scripts/tracking_run.py"
 

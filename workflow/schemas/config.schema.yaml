@@ -412,7 +412,7 @@ properties:
   tracking:
     type: object
     additionalProperties: false
-    required: [seed, trajectories, databases, floor, path, odometry, mcl, ekf, protocol]
+    required: [seed, trajectories, databases, floor, path, odometry, mcl, ekf, switching, protocol]
     properties:
       seed: {type: integer, minimum: 0}
       trajectories:
@@ -431,7 +431,7 @@ properties:
         type: array
         minItems: 1
         uniqueItems: true
-        items: {type: string, pattern: "^(full|[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+)$"}
+        items: {type: string, pattern: "^(full|((kcover|random|ilp)_)?[A-Za-z0-9.+-]+_k[0-9]+_e[0-9]+(_views)?)$"}
       floor:
         type: object
         additionalProperties: false
@@ -467,7 +467,7 @@ properties:
         type: object
         additionalProperties: false
         required: [particles, phi, hypotheses, jitter_m, jitter_deg, kde_bandwidth_m, kde_bandwidth_deg,
-                   kidnap_prior, estimate_radius_m, estimate_radius_deg, sigma_px, outlier_prob]
+                   kidnap_prior, estimate_radius_m, estimate_radius_deg, mixture, sigma_px, outlier_prob]
         properties:
           particles: {type: integer, minimum: 10, maximum: 100000}
           phi: {type: number, minimum: 0, maximum: 1}
@@ -479,18 +479,32 @@ properties:
           kidnap_prior: {type: number, exclusiveMinimum: 0, maximum: 1}
           estimate_radius_m: {$ref: "#/$defs/positive"}
           estimate_radius_deg: {$ref: "#/$defs/positive"}
+          mixture: {enum: [balance, separate]}
           sigma_px: {$ref: "#/$defs/positive"}
           outlier_prob: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       ekf:
         type: object
         additionalProperties: false
-        required: [sigma_px, gate_chi2, measurements, init_sigma_m, init_sigma_deg]
+        required: [sigma_px, gate_chi2, measurements, init_sigma_m, init_sigma_deg, min_gated,
+                   relocalize_after, fix_min_inliers, fix_max_error_px]
         properties:
           sigma_px: {$ref: "#/$defs/positive"}
           gate_chi2: {$ref: "#/$defs/positive"}
           measurements: {type: integer, minimum: 1}
           init_sigma_m: {$ref: "#/$defs/positive"}
           init_sigma_deg: {$ref: "#/$defs/positive"}
+          min_gated: {type: integer, minimum: 1}
+          relocalize_after: {type: integer, minimum: 1}
+          fix_min_inliers: {type: integer, minimum: 2}
+          fix_max_error_px: {$ref: "#/$defs/positive"}
+      switching:
+        type: object
+        additionalProperties: false
+        required: [concentrated_share, min_explained, max_error_px]
+        properties:
+          concentrated_share: {type: number, exclusiveMinimum: 0, maximum: 1}
+          min_explained: {type: integer, minimum: 1}
+          max_error_px: {$ref: "#/$defs/positive"}
       protocol:
         type: object
         additionalProperties: false

@@ -9,18 +9,16 @@ from landmarkdb.logs import log
 from landmarkdb.render.synthesize import render_views
 from landmarkdb.tracking.plan import plan_trajectory
 from landmarkdb.tracking.recording import frames_csv, images_csv, rig_yaml
-from landmarkdb.tracking.settings import TrackingSettings
 
 
 def main(snakemake):
     out, par = snakemake.output, snakemake.params
     cfg, preset = par.tracking, par.preset
-    settings = TrackingSettings.from_config(cfg)
     plan = cfg["trajectories"][snakemake.wildcards.dataset]
     index = list(plan["frames"]).index(snakemake.wildcards.trajectory)
-    traj = plan_trajectory(preset, cfg, settings, index, par.frames, plan["margin_m"])
+    traj = plan_trajectory(preset, cfg, index, par.frames, plan["margin_m"])
     render_views(preset, traj.poses, traj.cameras, out.images, out.poses, out.camera, out.cameras,
-                 noise_seed=(settings.seed, 16 + index), threads=snakemake.threads,
+                 noise_seed=(int(cfg["seed"]), 16 + index), threads=snakemake.threads,
                  params={"preset": preset, "tracking": cfg, "trajectory": snakemake.wildcards.trajectory})
     write_text(out.frames, frames_csv(traj.truth, traj.odometry))
     write_text(out.image_list, images_csv(traj.images))

@@ -175,16 +175,9 @@ def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, po
     out["online"] = _method(f"online_{setting}", region_db, online, scene, region_db)
 
     n = region_db.n_points
-    nodes = "views" if setting.endswith("_views") else "poses"
-    node, cls = visibility_rows(members, full, nodes)
-    choices = {
-        "flat": lambda: region_db.point_id,
-        "kcover": lambda: k_cover(node, cls, n, k),
-        "random": lambda: random_subset(cls, n, np.random.default_rng([params.seed, 4])),
-        "ilp": lambda: summarization_ilp(node, cls, n, k, params.ilp_node_limit),
-    }
-    for method, choose in choices.items():
-        chosen = choose() if n > 0 else np.zeros(0, np.int64)
+    for method in ("flat", *BASELINES):
+        chosen = region_db.point_id if method == "flat" else same_size_classes(
+            method, setting, k, members, full, n, params.seed, params.ilp_node_limit)
         db = subset(full, chosen, f"{method}_{setting}")
         out[method] = _method(db.name, db, _run(db.name, db, _full_solver(scene, params), n_queries), scene)
     for method, db in (("kcover-online", out["kcover"].db), ("full-online", full)):
@@ -194,6 +187,26 @@ def run_setting(setting: str, k: int, landmarks: pa.Table, regions: pa.Table, po
                       region_db, name)
         out[method] = _method(name, db, est, scene)
     return out
+
+
+BASELINES = ("kcover", "random", "ilp")  # the same-size baselines of a region setting
+
+
+def same_size_classes(method: str, setting: str, k: int, members: pa.Table, full: LandmarkDatabase, n: int,
+                      seed: int, ilp_node_limit: int) -> np.ndarray:
+    """The ``n`` classes a same-size baseline (one of :data:`BASELINES`) keeps for a region
+    setting with landmark size ``k``: K-cover and the ILP cover the setting's nodes (poses, or
+    database images for a view-level setting) from the visibility of ``full``'s points."""
+    if n == 0:
+        return np.zeros(0, np.int64)
+    node, cls = visibility_rows(members, full, "views" if setting.endswith("_views") else "poses")
+    if method == "kcover":
+        return k_cover(node, cls, n, k)
+    if method == "random":
+        return random_subset(cls, n, np.random.default_rng([seed, 4]))
+    if method == "ilp":
+        return summarization_ilp(node, cls, n, k, ilp_node_limit)
+    raise ValueError(f"same-size baseline must be one of {BASELINES}, not {method!r}")
 
 
 def run_database(database: str, points: pa.Table, members: pa.Table, db_poses: pa.Table,

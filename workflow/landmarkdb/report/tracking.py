@@ -22,71 +22,130 @@ def _split(name: str) -> tuple[str, str]:
     return method, trajectory
 
 
+CAMERA_SETS = ("rig", "forward")
+
+
+def parse_method(method: str) -> tuple[str, str, str]:
+    """(tracker, camera set, database) of a method name ``<tracker>-<rig|forward>-<database>``;
+    ("odometry", "", "") for dead reckoning."""
+    for c in CAMERA_SETS:
+        tracker, sep, database = method.partition(f"-{c}-")
+        if sep:
+            return tracker, c, database
+    return method, "", ""
+
+
 def methods_rows(methods: dict) -> list[list[object]]:
+    def key(name):
+        tracker, camera, database = parse_method(name)
+        return tracker, camera, database
+
     rows = []
-    for name, m in sorted(methods.items()):
+    for name in sorted(methods, key=key):
+        m = methods[name]
         db = m.get("database") or {}
-        rows.append([name, db.get("landmarks", "—"),
+        tracker, camera, database = parse_method(name)
+        searched = m.get("descriptors_searched_per_frame_mean")
+        rows.append([tracker, camera or "—", database or "—", db.get("landmarks", "—"),
                      m["position_error_median_m"], m["position_error_p95_m"],
                      m["heading_error_median_deg"], m["heading_error_p95_deg"],
                      h.percent(m["within_share"]), h.percent(m["within_share_tracked"]),
                      ", ".join("—" if v is None else str(v) for v in m["frames_to_converge"]),
                      ", ".join("—" if v is None else str(v) for v in m["frames_to_recover"]),
-                     m["matches_per_frame_median"], 1000 * m["seconds_per_frame_median"],
-                     1000 * m["seconds_per_frame_p95"]])
+                     m["matches_per_frame_median"], "—" if searched is None else round(searched),
+                     1000 * m["seconds_per_frame_median"], 1000 * m.get("seconds_per_frame_mean", np.nan)])
     return rows
 
 
-def _shown(tables: dict[str, pa.Table], trajectory: str) -> list[str]:
-    """The methods drawn in the figures: rig trackers and the floors, on the given trajectory."""
-    names = [n for n in sorted(tables) if _split(n)[1] == trajectory]
-    return [n for n in names if "-forward-" not in n and not n.startswith("ekf-all")]
+def _families(tables: dict[str, pa.Table], trajectory: str) -> dict[str, list[str]]:
+    """The tables of one trajectory by tracker family (dead reckoning left out: it drifts off
+    and would set the axes), families in a fixed order."""
+    out: dict[str, list[str]] = {}
+    for n in sorted(tables):
+        method, traj = _split(n)
+        tracker = parse_method(method)[0]
+        if traj == trajectory and tracker != "odometry":
+            out.setdefault(tracker, []).append(n)
+    order = ["mcl", "mcl-switch", "ekf-active", "ekf-all", "single"]
+    return {f: out[f] for f in sorted(out, key=lambda f: (order.index(f) if f in order else len(order), f))}
+
+
+def _style(name: str, databases: list[str]) -> dict:
+    """One colour per database, solid for the rig, dashed for the forward camera."""
+    _, camera, database = parse_method(_split(name)[0])
+    return {"color": f"C{databases.index(database) % 10}", "ls": "-" if camera == "rig" else "--"}
+
+
+def _databases(tables: dict[str, pa.Table]) -> list[str]:
+    return sorted({parse_method(_split(n)[0])[2] for n in tables})
 
 
 def error_figure(tables: dict[str, pa.Table], trajectory: str) -> bytes:
-    names = _shown(tables, trajectory)
-    if not names:
+    """Position error per frame, one panel per tracker family (colour: database; solid: rig,
+    dashed: forward camera)."""
+    families = _families(tables, trajectory)
+    if not families:
         return fg.png(fg.message("no tracking"))
-    fig = fg.new_figure(8.0, 5.0)
-    axes = fig.subplots(2, 1, sharex=True)
-    for i, name in enumerate(names):
-        t = tables[name]
-        frame = np.asarray(t.column("frame"))
-        for ax, col in zip(axes, ("position_error_m", "heading_error_deg")):
-            ax.plot(frame, np.asarray(t.column(col)), lw=1.0, color=f"C{i % 10}", label=_split(name)[0])
-    after = np.asarray(tables[names[0]].column("after_kidnap"))
-    for ax, limit, label in zip(axes, (0.2, 6.0), ("position error (m)", "heading error (°)")):
+    databases = _databases(tables)
+    fig = fg.new_figure(9.0, 1.7 * len(families) + 0.6)
+    axes = np.atleast_1d(fig.subplots(len(families), 1, sharex=True, sharey=True))
+    for ax, (family, names) in zip(axes, families.items()):
+        for name in names:
+            t = tables[name]
+            _, camera, database = parse_method(_split(name)[0])
+            ax.plot(np.asarray(t.column("frame")), np.asarray(t.column("position_error_m")), lw=0.9,
+                    label=f"{camera} {database}", **_style(name, databases))
+        after = np.asarray(tables[names[0]].column("after_kidnap"))
         if after.any():
             ax.axvline(int(np.argmax(after)), color="k", ls="--", lw=1.0)
-        ax.axhline(limit, color="0.5", ls=":", lw=1.0)
+        ax.axhline(0.2, color="0.5", ls=":", lw=1.0)
         ax.set_yscale("log")
-        ax.set_ylabel(label)
+        ax.set_ylim(0.005, 10.0)
+        ax.set_ylabel(f"{family}\nposition error (m)", fontsize=8)
         ax.grid(alpha=0.3)
-    axes[0].set_title(f"trajectory {trajectory}: errors per frame (dashed: kidnapping; dotted: 0.2 m, 6°)")
-    axes[1].set_xlabel("frame")
-    axes[0].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+    axes[0].set_title(f"trajectory {trajectory}: position error per frame by tracker (dashed vertical: "
+                      "kidnapping; dotted: 0.2 m)", fontsize=9)
+    axes[-1].set_xlabel("frame")
     return fg.png(fig)
 
 
 def path_figure(tables: dict[str, pa.Table], trajectory: str, grid_xy: np.ndarray) -> bytes:
-    names = [n for n in _shown(tables, trajectory) if n.startswith(("mcl", "ekf", "odometry"))]
-    if not names:
+    """True and estimated paths, one floor map per tracker family (estimates of every database
+    and camera set: colour database, solid rig, dashed forward)."""
+    families = _families(tables, trajectory)
+    if not families:
         return fg.png(fg.message("no tracking"))
-    fig, ax = fg.floor_map(8.0, 4.6, grid_xy, size=3, shade="0.85")
-    t0 = tables[names[0]]
-    tx, ty = np.asarray(t0.column("true_x")), np.asarray(t0.column("true_y"))
-    after = np.asarray(t0.column("after_kidnap"))
-    for seg in (~after, after):
-        ax.plot(tx[seg], ty[seg], color="k", lw=2.0, label="true path" if seg is not after else None)
-    for i, name in enumerate(names):
-        t = tables[name]
-        ax.plot(np.asarray(t.column("x")), np.asarray(t.column("y")), lw=0.8, color=f"C{i % 10}",
-                label=_split(name)[0])
-    if after.any():
-        k = int(np.argmax(after))
-        ax.annotate("kidnapped", (tx[k], ty[k]), xytext=(tx[k - 1], ty[k - 1]),
-                    arrowprops={"arrowstyle": "->", "color": "C3"}, color="C3", fontsize=8)
-    fg.finish_floor_map(ax, f"trajectory {trajectory} on the floor: true and estimated paths")
+    databases = _databases(tables)
+    cols = 2
+    rows = (len(families) + cols - 1) // cols
+    fig = fg.new_figure(10.0, 3.2 * rows)
+    axes = np.atleast_1d(fig.subplots(rows, cols, sharex=True, sharey=True)).ravel()
+    first = tables[next(iter(families.values()))[0]]
+    tx, ty = np.asarray(first.column("true_x")), np.asarray(first.column("true_y"))
+    after = np.asarray(first.column("after_kidnap"))
+    for ax, (family, names) in zip(axes, families.items()):
+        ax.scatter(grid_xy[:, 0], grid_xy[:, 1], s=1.5, c="0.85")
+        for seg in (~after, after):
+            ax.plot(tx[seg], ty[seg], color="k", lw=2.0, label="true path" if seg is not after else None)
+        for name in names:
+            t = tables[name]
+            _, camera, database = parse_method(_split(name)[0])
+            ax.plot(np.asarray(t.column("x")), np.asarray(t.column("y")), lw=0.7,
+                    label=f"{camera} {database}", **_style(name, databases))
+        if after.any():
+            k = int(np.argmax(after))
+            ax.annotate("kidnapped", (tx[k], ty[k]), xytext=(tx[k - 1], ty[k - 1]),
+                        arrowprops={"arrowstyle": "->", "color": "C3"}, color="C3", fontsize=7)
+        ax.set_aspect("equal")
+        ax.set_title(family, fontsize=9)
+        ax.set_xlim(grid_xy[:, 0].min() - 1.0, grid_xy[:, 0].max() + 1.0)
+        ax.set_ylim(grid_xy[:, 1].min() - 1.0, grid_xy[:, 1].max() + 1.0)
+    for ax in axes[len(families):]:
+        ax.set_axis_off()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="outside right upper")
+    fig.suptitle(f"trajectory {trajectory} on the floor: true and estimated paths, by tracker", fontsize=10)
     return fg.png(fig)
 
 
@@ -106,12 +165,15 @@ def tracking_section(data: ReportData) -> tuple[h.Section, Figures]:
         f"Within: position error ≤ {h.fmt(p['max_error_m'])} m and heading error ≤ {h.fmt(p['max_error_deg'])}°; "
         f"converged / recovered: first frame from which {p['stable_frames']} frames are within "
         "(one number per trajectory, — never). Errors: pooled over the tracked frames (after convergence "
-        "and after recovery). Time per frame: tracker plus descriptor matching, without SIFT. Method "
-        "names: tracker-cameras-database (rig: the database's heading offsets; forward: the forward "
-        "camera alone).")]
-    header = ["method", "landmarks", "pos. error median (m)", "p95 (m)", "heading error median (°)", "p95 (°)",
-              "within (all frames)", "within (tracked)", "frames to converge", "frames to recover",
-              "matches per frame", "time median (ms)", "time p95 (ms)"]
+        "and after recovery). CPU per frame: one thread, tracker plus descriptor matching, without SIFT. "
+        "Cameras: rig (the database's heading offsets) or the forward camera alone. Databases: full, a "
+        "region setting, or a same-size baseline (kcover_/ilp_ + the setting: as many landmarks, chosen "
+        "without regions). mcl-switch: sigma-MCL with region switching (only the landmarks of the regions "
+        "the particle cloud is in and their neighbours; the whole database when it is not located).")]
+    header = ["tracker", "cameras", "database", "landmarks", "pos. error median (m)", "p95 (m)",
+              "heading error median (°)", "p95 (°)", "within (all frames)", "within (tracked)",
+              "frames to converge", "frames to recover", "matches per frame", "descriptors searched per frame",
+              "CPU median (ms)", "CPU mean (ms)"]
     parts.append(h.table(header, methods_rows(trk["methods"])))
     if data.tracking:
         trajectory = sorted({_split(n)[1] for n in data.tracking})[0]
@@ -119,7 +181,7 @@ def tracking_section(data: ReportData) -> tuple[h.Section, Figures]:
         figs["tracking_errors"] = error_figure(data.tracking, trajectory)
         figs["tracking_paths"] = path_figure(data.tracking, trajectory, np.c_[u["x"], u["y"]])
         parts.append(h.figure(figs["tracking_errors"], "errors over frames",
-                              f"Position and heading error per frame on trajectory {trajectory} (rig trackers)."))
+                              f"Position error per frame on trajectory {trajectory}, one panel per tracker."))
         parts.append(h.figure(figs["tracking_paths"], "paths on the floor",
                               f"True and estimated paths of trajectory {trajectory} over the database poses."))
     return h.Section("tracking", "Tracking a moving robot", "".join(parts)), figs

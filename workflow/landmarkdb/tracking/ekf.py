@@ -14,8 +14,18 @@ exceeds ``gate_chi2`` (wrong matches, and everything after a kidnapping).
   ``det S``, the innovation covariance; the ellipse-volume criterion of the seed ranks the same).
 * ``all``: measure every visible, gated match in one update (information form: 3 x 3 only).
 
-The EKF needs a starting pose: with the start unknown it waits for the first frame whose
-single-frame hypotheses give a pose, and starts there with covariance ``init_sigma``.
+The EKF needs a starting pose: with the start unknown it waits for the first frame with a
+*fix* — the single-frame hypothesis (pair hypotheses of :mod:`.frames`, the most likely under the
+robust likelihood) that puts at least ``fix_min_inliers`` matches within ``fix_max_error_px`` —
+and starts there with covariance ``init_sigma``.
+
+*Relocalization* (the standard remedy of a filter that has lost track: a validation-gate failure
+test, then re-initialisation from a global fix): a frame *fails* when fewer than ``min_gated`` of
+its visible matches pass the gate at the predicted state (after a kidnapping every right match
+falls outside the gate; ``min_gated`` > 1 keeps a lone wrong match that happens to pass from
+hiding it). After ``relocalize_after`` consecutive failing frames the filter restarts from the
+frame's fix, when it has one. The test reads every match's innovation, which the active choice
+computes anyway; the update still uses only ``measurements`` of them.
 """
 
 from __future__ import annotations
@@ -31,13 +41,18 @@ from .observation import Observation
 
 @dataclass(frozen=True)
 class EKFParams:
-    """EKF settings: measurement noise (px), gate, active choice (0 = all), start covariance."""
+    """EKF settings: measurement noise (px), gate, active choice (0 = all), start covariance,
+    relocalization test and fix (module doc)."""
 
     sigma_px: float = 3.0
     gate_chi2: float = 9.21  # chi-square 99 % quantile of 2 degrees of freedom
     measurements: int = 3
     init_sigma_m: float = 0.3
     init_sigma_deg: float = 10.0
+    min_gated: int = 2
+    relocalize_after: int = 3
+    fix_min_inliers: int = 5
+    fix_max_error_px: float = 6.0
 
 
 def predict(mean: np.ndarray, cov: np.ndarray, odometry: np.ndarray, noise: OdometryNoise
@@ -67,24 +82,27 @@ def _linearise(rig, mean, cov, obs, sigma_px):
 
 
 def update(rig: Rig, mean: np.ndarray, cov: np.ndarray, obs: Observation, params: EKFParams
-           ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Mean and covariance after the frame's measurements, and how many were used."""
+           ) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """Mean and covariance after the frame's measurements, how many were used, and how many of
+    the frame's matches passed the gate at the predicted state (the relocalization test)."""
     if len(obs) == 0:
-        return mean, cov, 0
+        return mean, cov, 0, 0
+    vis, J, nu, S, d2 = _linearise(rig, mean, cov, obs, params.sigma_px)
+    use = vis & (d2 <= params.gate_chi2)
+    gated = int(use.sum())
     if params.measurements <= 0:  # every visible, gated match at once
-        vis, J, nu, S, d2 = _linearise(rig, mean, cov, obs, params.sigma_px)
-        use = vis & (d2 <= params.gate_chi2)
         if not use.any():
-            return mean, cov, 0
+            return mean, cov, 0, 0
         H, r = J[use].reshape(-1, 3), nu[use].reshape(-1)
         info = np.linalg.inv(cov) + H.T @ H / params.sigma_px ** 2
         new_cov = np.linalg.inv(info)
         new = mean + new_cov @ H.T @ r / params.sigma_px ** 2
         new[2] = wrap(new[2])
-        return new, 0.5 * (new_cov + new_cov.T), int(use.sum())
+        return new, 0.5 * (new_cov + new_cov.T), gated, gated
     used: set[int] = set()
-    for _ in range(params.measurements):
-        vis, J, nu, S, d2 = _linearise(rig, mean, cov, obs, params.sigma_px)
+    for i in range(params.measurements):
+        if i:
+            vis, J, nu, S, d2 = _linearise(rig, mean, cov, obs, params.sigma_px)
         ok = vis & (d2 <= params.gate_chi2) & ~np.isin(obs.landmarks, list(used))
         if not ok.any():
             break
@@ -95,7 +113,7 @@ def update(rig: Rig, mean: np.ndarray, cov: np.ndarray, obs: Observation, params
         cov = cov - W @ S[m] @ W.T
         cov = 0.5 * (cov + cov.T)
         used.add(int(obs.landmarks[m]))
-    return mean, cov, len(used)
+    return mean, cov, len(used), gated
 
 
 def initial_covariance(params: EKFParams) -> np.ndarray:

@@ -14,7 +14,8 @@ import pyarrow as pa
 from ..dataset import POSES_CSV_SCHEMA
 from ..localize.queries import nearest_cells
 from .recording import render_plan
-from .settings import TrackingSettings, path_params, preset_floor
+from .motion import OdometryNoise
+from .settings import path_params, preset_floor
 from .trajectory import noisy_odometry, random_path
 
 
@@ -32,14 +33,13 @@ class TrajectoryPlan:
     poses: pa.Table
 
 
-def plan_trajectory(preset: dict, cfg: dict, settings: TrackingSettings, index: int, frames: int,
-                    margin_m: float) -> TrajectoryPlan:
-    """Trajectory ``index`` of a preset (``cfg``: config.yaml ``tracking``) with ``frames`` frames
-    inside the preset's floor less ``margin_m``."""
-    rng = np.random.default_rng([settings.seed, 16, index])
+def plan_trajectory(preset: dict, cfg: dict, index: int, frames: int, margin_m: float) -> TrajectoryPlan:
+    """Trajectory ``index`` of a preset with ``frames`` frames inside the preset's floor less
+    ``margin_m``; ``cfg``: config.yaml ``tracking`` (only its seed, floor, path and odometry)."""
+    rng = np.random.default_rng([int(cfg["seed"]), 16, index])
     floor = preset_floor(preset, cfg["floor"], margin_m)
     truth = random_path(floor, path_params(cfg, frames), rng)
-    odometry = noisy_odometry(truth, settings.noise, rng)
+    odometry = noisy_odometry(truth, OdometryNoise.from_config(cfg["odometry"]), rng)
     offsets = [float(h) for h in preset["headings_deg"]]
     height = float(preset["camera"]["height_m"])
     images, cameras = render_plan(truth, offsets, height, preset["jitter"],

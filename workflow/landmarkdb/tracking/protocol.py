@@ -90,6 +90,7 @@ class FrameScores:
     seconds: np.ndarray
     matches: np.ndarray
     kidnapped_at: int | None
+    searched: np.ndarray | None = None  # database descriptors searched per frame
 
 
 def _settling(scores: FrameScores, params: ProtocolParams) -> tuple[np.ndarray, np.ndarray, int | None, int | None]:
@@ -139,4 +140,9 @@ def summarize(runs: list[FrameScores], params: ProtocolParams) -> dict:
         "seconds_per_frame_median": float(np.median(seconds)),
         "seconds_per_frame_p95": float(np.percentile(seconds, 95)),
         "matches_per_frame_median": float(np.median(matches)),
+        "seconds_per_frame_mean": float(np.mean(seconds)),
+        "matches_per_frame_mean": float(np.mean(matches)),
+        "descriptors_searched_per_frame_mean": (
+            float(np.mean(np.concatenate([r.searched for r in runs])))
+            if all(r.searched is not None for r in runs) else None),
     }

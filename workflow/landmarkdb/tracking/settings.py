@@ -15,6 +15,7 @@ from .mcl import MCLParams
 from .motion import OdometryNoise
 from .observation import LikelihoodParams
 from .protocol import ProtocolParams
+from .switching import SwitchParams
 from .trajectory import PathParams
 
 
@@ -26,6 +27,7 @@ class TrackingSettings:
     hypotheses: int
     ekf: EKFParams
     protocol: ProtocolParams
+    switching: SwitchParams
 
     @classmethod
     def from_config(cls, cfg: dict) -> TrackingSettings:
@@ -34,7 +36,7 @@ class TrackingSettings:
         hypotheses = int(m.pop("hypotheses"))
         return cls(int(cfg["seed"]), OdometryNoise.from_config(cfg["odometry"]),
                    MCLParams(**m, likelihood=likelihood), hypotheses, EKFParams(**cfg["ekf"]),
-                   ProtocolParams(**cfg["protocol"]))
+                   ProtocolParams(**cfg["protocol"]), SwitchParams(**cfg["switching"]))
 
 
 def path_params(cfg: dict, frames: int) -> PathParams:

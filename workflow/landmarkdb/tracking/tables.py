@@ -21,7 +21,9 @@ TRACK_SCHEMA = pa.schema([
     ("heading_error_deg", pa.float64()),
     ("within", pa.bool_()),             # within (max_error_m, max_error_deg)
     ("matches", pa.int32()),            # 2D-3D matches of the frame (single-frame: of its search)
-    ("used", pa.int32()),               # measurements used (EKF), inliers (single-frame), matches (MCL)
+    ("used", pa.int32()),               # measurements used (EKF), inliers (single-frame), matches (MCL),
+                                        # 1 on locally searched frames (region switching)
+    ("searched", pa.int32()),           # database descriptors the frame's images were matched against
 ])  # each frame's time is in the sidecar <table>.seconds.json
 SECONDS_MEANING = "CPU seconds of each frame (tracker plus matching, without SIFT), in the table's row order"
 
@@ -38,6 +40,7 @@ def track_table(seq: Sequence, track: Track, params: ProtocolParams) -> pa.Table
         "x": track.estimate[:, 0], "y": track.estimate[:, 1], "yaw_deg": np.degrees(track.estimate[:, 2]),
         "position_error_m": pos, "heading_error_deg": yaw, "within": within,
         "matches": track.matches.astype(np.int32), "used": track.used.astype(np.int32),
+        "searched": track.searched.astype(np.int32),
     }
     return pa.table(cols, schema=TRACK_SCHEMA)
 
@@ -53,7 +56,8 @@ def tracking_metrics(tracks: Iterable[tuple[str, pa.Table, list[float], dict | N
         after = np.asarray(t.column("after_kidnap"))
         runs[method][trajectory] = FrameScores(
             np.asarray(t.column("position_error_m")), np.asarray(t.column("heading_error_deg")),
-            np.asarray(seconds), np.asarray(t.column("matches")), int(np.argmax(after)) if after.any() else None)
+            np.asarray(seconds), np.asarray(t.column("matches")), int(np.argmax(after)) if after.any() else None,
+            np.asarray(t.column("searched")))
         databases[method] = database
     methods = {method: {"database": databases[method],
                         **summarize([by_trajectory[k] for k in sorted(by_trajectory)], params),

@@ -500,7 +500,17 @@ tracking:
                               # trackers) would leave convergence and recovery barely measured: kept
     room-tiny: {margin_m: 1.0, frames: {walk-a: 30}}
     room-large: {margin_m: 0.5, frames: {walk-a: 300, walk-b: 300, walk-c: 300}}  # as room's
-  databases: [full, SC+LS_k8_e1]  # "full" and/or region settings (<algorithm>_k<k>_e<eps> of regions)
+  databases:                  # "full", region settings (<algorithm>_k<k>_e<eps>, view-level ..._views) and
+                              # same-size baselines (kcover_ / ilp_ / random_ + a setting: exactly as many
+                              # landmarks as its region database, chosen without regions)
+    - full
+    - SC+LS_k8_e1             # pose-level regions: k landmarks shared by all four headings of a region
+    - SC+LS_k4_e0_views       # view-level regions: every view of a region sees its k landmarks, so a
+                              # forward camera alone does too (a pose-level region's k may lie behind it)
+    - kcover_SC+LS_k8_e1      # the same-size baselines of both: do the regions, or any that many
+    - ilp_SC+LS_k8_e1         # landmarks, do the work?
+    - kcover_SC+LS_k4_e0_views
+    - ilp_SC+LS_k4_e0_views
   floor:                      # free floor of paths, unknown starts and kidnappings: the sampling area
     margin_m: 0.5             # ... (grid bounding box) grown by this margin (m; a preset's own above),
     clearance_m: 0.3          # ... inside the room and farther than this from walls and boxes (m)
@@ -538,7 +548,8 @@ tracking:
     sigma_px: 15.0            # observation likelihood: reprojection noise of a right match (px): the
                               # recording's own camera error (1 deg yaw jitter per image, ~10 px at this
                               # focal length) plus the 3-D points' error; 3 px made one frame's likelihood too
-                              # sharp for a smooth cloud (room walk-c, forward camera: 52 % within, 82 % at 15)
+                              # sharp for a smooth cloud (tuned on room walk-c only, forward camera, view-level
+                              # regions: 52 % of frames within at 3 px, 67 % at 10, 82 % at 15 and 20)
     outlier_prob: 0.5         # ... prior probability that a match is wrong (uniform over the image)
   ekf:                        # EKF with the map's 3-D points known (landmarkdb.tracking.ekf)
     sigma_px: 3.0             # measurement noise (px)

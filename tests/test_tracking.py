@@ -13,7 +13,9 @@ from landmarkdb.tracking import (EKFParams, FrameScores, FreeFloor, MCLParams, O
                                  kidnap_sequence, noisy_odometry, project, random_path, relative,
                                  summarize, systematic_resample)
 from landmarkdb.tracking.protocol import settled_at
-from landmarkdb.tracking.run import FrameMatches, run_dead_reckoning, run_ekf, run_mcl
+from landmarkdb.localize import LandmarkDatabase, Query, make_regions
+from landmarkdb.tracking.run import FrameMatches, run_dead_reckoning, run_ekf, run_mcl, run_mcl_switching
+from landmarkdb.tracking.switching import SwitchParams
 
 CAMERA = Camera.from_hfov(320, 240, 60.0)
 RIG = Rig(CAMERA, 1.0, (0.0, 90.0, 180.0, 270.0))
@@ -135,18 +137,132 @@ def test_mcl_without_the_dual_proposal_does_not_recover(world):
 
 
 @pytest.mark.parametrize("measurements", [3, 0])
-def test_ekf_tracks_and_is_lost_after_kidnapping(world, measurements):
+def test_ekf_tracks_and_relocalizes_after_kidnapping(world, measurements):
+    """After the kidnapping every measurement is gated out; after ``relocalize_after`` such frames
+    the EKF restarts from a single-frame fix and tracks again (the active variant still uses at most
+    ``measurements`` per frame)."""
     floor, path, noise, odometry, data = world
-    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20)
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20,
+                              stable_frames=5)
     seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
-    track = run_ekf(seq, data, np.arange(4), RIG, noise, EKFParams(measurements=measurements), 50,
-                    MCLParams().likelihood, np.random.default_rng(9))
+    params = EKFParams(measurements=measurements)
+    track = run_ekf(seq, data, np.arange(4), RIG, noise, params, 50, MCLParams().likelihood,
+                    np.random.default_rng(9))
     pos, yaw = errors(track.estimate, seq.truth)
     k = seq.kidnapped_at
     assert np.nanmax(pos[:k]) < 0.1 and np.nanmax(yaw[:k]) < 2.0
     if measurements:
-        assert track.used[1:k].max() <= measurements
-    assert pos[k] > 1.0 and track.used[k] == 0  # every measurement is gated out: dead reckoning
+        assert track.used[1:].max() <= measurements
+    assert pos[k] > 1.0 and track.used[k] == 0  # lost right after the kidnapping: everything gated out
+    result = summarize([FrameScores(pos, yaw, track.seconds, track.matches, k)], protocol)
+    assert result["frames_to_recover"][0] is not None
+    assert result["frames_to_recover"][0] <= params.relocalize_after + 1
+    after = k + params.relocalize_after + 1
+    assert np.nanmax(pos[after:]) < 0.1 and np.nanmax(yaw[after:]) < 2.0
+
+
+def test_ekf_without_relocalization_stays_lost(world):
+    """The reason for relocalization: without it the filter never finds the robot again (the gate
+    keeps the right matches out; the wrong ones that pass as its covariance grows keep it wrong)."""
+    floor, path, noise, odometry, data = world
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    track = run_ekf(seq, data, np.arange(4), RIG, noise, EKFParams(relocalize_after=10 ** 6), 50,
+                    MCLParams().likelihood, np.random.default_rng(9))
+    pos, _ = errors(track.estimate, seq.truth)
+    assert np.nanmin(pos[seq.kidnapped_at:]) > 0.5
+
+
+def test_mcl_mixture_weights_are_an_option(world):
+    """Both weightings of the motion and dual samples track the synthetic world; an unknown one is refused."""
+    floor, path, noise, odometry, data = world
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20,
+                              stable_frames=5)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    track = run_mcl(seq, data, np.arange(4), RIG, floor, noise, MCLParams(particles=150, mixture="separate"), 50,
+                    np.random.default_rng(7))
+    pos, yaw = errors(track.estimate, seq.truth)
+    result = summarize([FrameScores(pos, yaw, track.seconds, track.matches, seq.kidnapped_at)], protocol)
+    assert result["frames_to_recover"][0] is not None and result["frames_to_recover"][0] <= 5
+    with pytest.raises(ValueError, match="mixture"):
+        run_mcl(seq, data, np.arange(4), RIG, floor, noise, MCLParams(mixture="mean"), 50, np.random.default_rng(7))
+
+
+def _region_world(rng):
+    """A region database over the synthetic room (random 128-D descriptors, one per point; pose
+    nodes on a 0.5 m grid; overlapping 2 m blocks, each holding the 40 points nearest its centre)
+    and a function giving a frame's images (visible points plus 20 clutter keypoints each)."""
+    points = wall_points(rng, 400)
+    desc = rng.normal(0, 1, (len(points), 128)).astype(np.float32)
+    gx, gy = np.meshgrid(np.arange(0.5, 5.51, 0.5), np.arange(0.5, 3.51, 0.5), indexing="ij")
+    node_xy = np.c_[gx.ravel(), gy.ravel()]
+    nodes, rows = [], []
+    for cx in np.arange(1.0, 5.01, 1.0):
+        for cy in np.arange(1.0, 3.01, 1.0):
+            nodes.append(np.flatnonzero((np.abs(node_xy[:, 0] - cx) <= 1.0) & (np.abs(node_xy[:, 1] - cy) <= 1.0)))
+            rows.append(np.sort(np.argsort(np.hypot(points[:, 0] - cx, points[:, 1] - cy))[:40]))
+    regions = make_regions(tuple(rows), np.full(len(rows), 40), tuple(nodes), np.arange(len(node_xy)), node_xy)
+    db = LandmarkDatabase("regions", np.arange(len(points)), points, desc, np.arange(len(points)), regions)
+
+    def frame(pose, frame_rng):
+        kps, descs = [], []
+        for c in range(len(RIG.offsets_deg)):
+            uv, depth = project(RIG, pose[None], np.full(len(points), c), points)
+            uv, depth = uv[0], depth[0]
+            idx = np.flatnonzero((depth > 0) & (uv[:, 0] >= 0) & (uv[:, 0] < CAMERA.width)
+                                 & (uv[:, 1] >= 0) & (uv[:, 1] < CAMERA.height))
+            clutter = frame_rng.uniform([0, 0], [CAMERA.width, CAMERA.height], (20, 2))
+            kps.append(np.vstack([uv[idx] + frame_rng.normal(0, 1.0, (len(idx), 2)), clutter]))
+            descs.append(np.vstack([desc[idx] + frame_rng.normal(0, 0.1, (len(idx), 128)),
+                                    frame_rng.normal(0, 1, (20, 128))]).astype(np.float32))
+        return Query(tuple(kps), tuple(descs), RIG.offsets_deg)
+
+    return db, frame
+
+
+def test_region_switching_searches_the_clouds_regions_and_falls_back_after_kidnapping(world):
+    floor, path, noise, odometry, _ = world
+    rng = np.random.default_rng(12)
+    db, frame = _region_world(rng)
+    frames = [frame(p, rng) for p in path]
+    protocol = ProtocolParams(kidnap_fraction=0.5, kidnap_min_distance_m=1.5, kidnap_min_after=20,
+                              stable_frames=5)
+    seq = kidnap_sequence(path, odometry, protocol, np.random.default_rng(6))
+    track = run_mcl_switching(seq, frames, np.arange(4), db, RIG, floor, noise, MCLParams(particles=150),
+                              SwitchParams(), 50, 0.8, np.random.default_rng(7))
+    pos, yaw = errors(track.estimate, seq.truth)
+    result = summarize([FrameScores(pos, yaw, track.seconds, track.matches, seq.kidnapped_at, track.searched)],
+                       protocol)
+    assert result["frames_to_converge"][0] is not None and result["frames_to_converge"][0] <= 5
+    assert result["frames_to_recover"][0] is not None and result["frames_to_recover"][0] <= 5
+    assert result["position_error_median_m"] < 0.05
+    local = track.used.astype(bool)
+    assert not local[0] and local.mean() > 0.7  # global at the start, local once located
+    whole = db.n_descriptors * 4
+    assert (track.searched[~local] == whole).all() and track.searched[local].mean() < 0.8 * whole
+    k = seq.kidnapped_at
+    assert not local[k:k + 3].all()  # carried away: the cloud's regions explain nothing, back to global
+
+
+def test_region_switching_needs_a_region_database(world):
+    floor, path, noise, odometry, data = world
+    rng = np.random.default_rng(12)
+    db, frame = _region_world(rng)
+    flat = LandmarkDatabase("flat", db.point_id, db.xyz, db.descriptors, db.descriptor_point)
+    seq = kidnap_sequence(path[:5], odometry[:4], ProtocolParams(kidnap_fraction=0.0), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="region structure"):
+        run_mcl_switching(seq, [frame(p, rng) for p in path[:5]], np.arange(4), flat, RIG, floor, noise,
+                          MCLParams(particles=50), SwitchParams(), 10, 0.8, np.random.default_rng(0))
+
+
+def test_tracking_database_names():
+    from landmarkdb.tracking.databases import region_setting
+    assert region_setting("full") is None
+    assert region_setting("SC+LS_k8_e1") == "SC+LS_k8_e1"
+    assert region_setting("kcover_SC+LS_k4_e0_views") == "SC+LS_k4_e0_views"
+    assert region_setting("ilp_B.2_k6_e1") == "B.2_k6_e1"
+    with pytest.raises(ValueError, match="not full, a region setting"):
+        region_setting("kmeans_SC+LS")
 
 
 def test_dead_reckoning_drifts_from_the_true_start(world):

@@ -22,8 +22,8 @@ One step, given the frame's odometry and its matches to the map:
      own and given mass ``phi`` and ``1 - phi``. The dual set then always carries ``1 - phi``, also
      when every hypothesis is wrong: with a forward camera's few (3-6) matches a frame's best
      hypothesis is often wrong, its particles take a fifth of the mass, and the next ambiguous
-     frame can let them win (measured on room walk-c: 56 % of frames within against 90 % with
-     ``balance``).
+     frame can let them win (room walk-c, forward camera, view-level regions SC+LS_k4_e0_views,
+     sigma_px 15: 65 % of frames within (0.2 m, 6°) against 82 % with ``balance``).
 
    ``particles`` are drawn from the weighted pool by systematic (low-variance) resampling.
 
@@ -81,9 +81,12 @@ def _normalise_log(logw: np.ndarray) -> np.ndarray:
 
 def mode_estimate(particles: np.ndarray, radius_m: float, radius_rad: float) -> np.ndarray:
     """Mean pose of the particles within the radii of the particle with most such neighbours."""
-    d_xy = np.hypot(particles[:, None, 0] - particles[None, :, 0], particles[:, None, 1] - particles[None, :, 1])
-    d_yaw = np.abs(wrap(particles[:, None, 2] - particles[None, :, 2]))
-    near = (d_xy <= radius_m) & (d_yaw <= radius_rad)
+    # pairwise tests without an (n, n) wrap: |wrap(a - b)| <= r  <=>  cos(a - b) >= cos r (r < pi),
+    # and cos(a - b) = cos a cos b + sin a sin b (a quarter of the time at 300 particles)
+    xy, c, s = particles[:, :2], np.cos(particles[:, 2]), np.sin(particles[:, 2])
+    sq = (xy ** 2).sum(1)
+    near = (sq[:, None] + sq[None, :] - 2 * xy @ xy.T <= radius_m ** 2 + 1e-12) \
+        & (np.outer(c, c) + np.outer(s, s) >= np.cos(min(radius_rad, np.pi)) - 1e-12)
     members = particles[near[np.argmax(near.sum(1))]]
     yaw = np.arctan2(np.sin(members[:, 2]).mean(), np.cos(members[:, 2]).mean())
     return np.r_[members[:, :2].mean(0), yaw]

@@ -333,7 +333,10 @@ TRAJECTORY_SHAPE = ("seed", "floor", "path", "odometry")  # the tracking keys a 
 def trajectory_tracking(wildcards):
     """What shapes a rendered trajectory (its path, odometry and images): tuning a tracker must not
     re-render the trajectories."""
-    return {**{k: TRK[k] for k in TRAJECTORY_SHAPE}, "trajectories": dataset_tracking(wildcards)["trajectories"]}
+    return {
+        **{k: TRK[k] for k in TRAJECTORY_SHAPE},
+        "trajectories": dataset_tracking(wildcards)["trajectories"],
+    }
 
 
 TRAJECTORY_NAME = r"[A-Za-z0-9-]+"  # the wildcard `trajectory` of rules/tracking.smk

@@ -14,10 +14,14 @@ Pure functions and small stateful filters on arrays; no I/O except ``recording``
   likelihood; ``frames``: matching a frame against a :class:`landmarkdb.localize.LandmarkDatabase`
   and the pair hypotheses of the dual proposal.
 * ``mcl``: sigma-MCL (:class:`MCL`, :class:`MCLParams`): motion and dual proposals mixed by phi,
-  systematic resampling. ``ekf``: EKF with a known map (:class:`EKFParams`), active or all.
+  one importance weight per sample, systematic resampling. ``switching``: region switching for
+  MCL (:class:`~.switching.SwitchParams`, :class:`~.switching.RegionSearch`). ``ekf``: EKF with a
+  known map (:class:`EKFParams`), active or all, relocalized from a single-frame fix.
+* ``databases``: the database a tracking job names (full, a region setting, a same-size baseline).
 * ``protocol``: unknown start, kidnapping as a splice of the recording (:func:`kidnap_sequence`),
   per-frame errors and :func:`summarize`; ``run``: matching every frame once
-  (:func:`~.run.match_frames`) and every tracker over a sequence (:func:`~.run.run_trackers`).
+  (:func:`~.run.match_frames`) and the trackers over a sequence (:func:`~.run.run_trackers`,
+  :func:`~.run.track_recording`: the entry point for a recording, e.g. a real sequence).
 * ``plan``: a preset trajectory's path, odometry and render plan (:func:`~.plan.plan_trajectory`).
 * ``settings``: the ``tracking`` config section as typed parameters.
 """

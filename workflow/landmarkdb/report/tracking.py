@@ -23,6 +23,7 @@ def _split(name: str) -> tuple[str, str]:
 
 
 CAMERA_SETS = ("rig", "forward")
+BASELINE_PREFIXES = ("kcover_", "ilp_", "random_")  # same-size baseline databases (tracking.databases)
 
 
 def parse_method(method: str) -> tuple[str, str, str]:
@@ -58,13 +59,14 @@ def methods_rows(methods: dict) -> list[list[object]]:
 
 
 def _families(tables: dict[str, pa.Table], trajectory: str) -> dict[str, list[str]]:
-    """The tables of one trajectory by tracker family (dead reckoning left out: it drifts off
-    and would set the axes), families in a fixed order."""
+    """The tables of one trajectory by tracker family, families in a fixed order. Dead reckoning
+    is left out (it drifts off and would set the axes), and so are the same-size baselines (their
+    rows are in the table; drawn too, they hide the region and full databases' lines)."""
     out: dict[str, list[str]] = {}
     for n in sorted(tables):
         method, traj = _split(n)
-        tracker = parse_method(method)[0]
-        if traj == trajectory and tracker != "odometry":
+        tracker, _, database = parse_method(method)
+        if traj == trajectory and tracker != "odometry" and not database.startswith(BASELINE_PREFIXES):
             out.setdefault(tracker, []).append(n)
     order = ["mcl", "mcl-switch", "ekf-active", "ekf-all", "single"]
     return {f: out[f] for f in sorted(out, key=lambda f: (order.index(f) if f in order else len(order), f))}

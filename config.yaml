@@ -571,9 +571,12 @@ tracking:
                               # of the regions it is in and their overlap neighbours, and skips the dual
                               # proposal; otherwise the whole database and the full sigma-MCL step
     concentrated_share: 0.8   # located: at least this share of the particles within the estimate radii
-    min_explained: 4          # ... and at least this many of the frame's matches within max_error_px of
+    min_explained: 3          # ... and at least this many of the frame's matches within max_error_px of
                               # the estimate (fewer: the robot left the searched regions or was carried off)
-    max_error_px: 6.0         # ... (px; the localizer's inlier threshold)
+    max_error_px: 15.0        # ... (px; the likelihood's sigma_px: at the localizer's 6 px a forward camera's
+                              # ~12 matches left the cloud "not located" on half the frames; tuned on room
+                              # walk-c only: forward 88 % within at 6 px and 4 matches, 96 % at 15 px and 3,
+                              # mean CPU per frame 6.8 -> 3.6 ms)
   protocol:
     kidnap_fraction: 0.5      # the robot is carried away before this share of the frames (0 = never)
     kidnap_min_distance_m: 2.0  # ... to a recorded frame at least this far from where it was (m)

@@ -100,13 +100,14 @@ def main() -> None:
         print(f"# {dbname}: {db.n_points} landmarks, {time.process_time() - start:.1f} CPU s")
         for (tracker, camera_set), track in tracks.items():
             pos, yaw = errors(track.estimate, seq.truth)
-            s = summarize([FrameScores(pos, yaw, track.seconds, track.matches, seq.kidnapped_at)],
+            s = summarize([FrameScores(pos, yaw, track.seconds, track.matches, seq.kidnapped_at, track.searched)],
                           settings.protocol)
             print(f"{tracker:12s} {camera_set:8s} within {100 * s['within_share']:5.1f} %  converge "
                   f"{s['frames_to_converge'][0]}  recover {s['frames_to_recover'][0]}  median "
                   f"{s['position_error_median_m'] or float('nan'):.3f} m "
                   f"{s['heading_error_median_deg'] or float('nan'):.2f} deg  matches "
-                  f"{s['matches_per_frame_median']:.0f}  {1000 * s['seconds_per_frame_median']:.1f} ms")
+                  f"{s['matches_per_frame_median']:.0f}  CPU median {1000 * s['seconds_per_frame_median']:.1f} ms, "
+                  f"mean {1000 * s['seconds_per_frame_mean']:.1f} ms")
             if args.frames:
                 for t in range(len(pos)):
                     print(f"  {t:4d} {pos[t]:7.3f} {yaw[t]:7.2f} {track.matches[t]:4d} {track.used[t]:4d}")

@@ -327,6 +327,12 @@ def dataset_tracking(wildcards):
     return {**TRK, "trajectories": {wildcards.dataset: own} if own is not None else {}}
 
 
+def tracker_tracking(wildcards):
+    """The tracking section of the trackers that match each frame once (rule tracking_database):
+    without region switching's settings, so tuning those reruns only rule tracking_switching."""
+    return {k: v for k, v in dataset_tracking(wildcards).items() if k != "switching"}
+
+
 TRAJECTORY_SHAPE = ("seed", "floor", "path", "odometry")  # the tracking keys a rendered trajectory depends on
 
 

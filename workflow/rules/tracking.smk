@@ -65,7 +65,7 @@ rule tracking_database:
             for c in TRACK_CAMERAS
         },
     params:
-        tracking=dataset_tracking,
+        tracking=tracker_tracking,
         localize=LOC,
         folder=lambda w: f"data/{w.dataset}/trajectories/{w.trajectory}",
         floor_preset=lambda w: PRESETS.get(w.dataset),

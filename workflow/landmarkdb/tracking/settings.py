@@ -27,7 +27,7 @@ class TrackingSettings:
     hypotheses: int
     ekf: EKFParams
     protocol: ProtocolParams
-    switching: SwitchParams
+    switching: SwitchParams | None  # None where the section holds no "switching" (trackers without it)
 
     @classmethod
     def from_config(cls, cfg: dict) -> TrackingSettings:
@@ -36,7 +36,8 @@ class TrackingSettings:
         hypotheses = int(m.pop("hypotheses"))
         return cls(int(cfg["seed"]), OdometryNoise.from_config(cfg["odometry"]),
                    MCLParams(**m, likelihood=likelihood), hypotheses, EKFParams(**cfg["ekf"]),
-                   ProtocolParams(**cfg["protocol"]), SwitchParams(**cfg["switching"]))
+                   ProtocolParams(**cfg["protocol"]),
+                   SwitchParams(**cfg["switching"]) if "switching" in cfg else None)
 
 
 def path_params(cfg: dict, frames: int) -> PathParams:

@@ -40,8 +40,8 @@ class SwitchParams:
     """When the cloud counts as located (share of particles near the estimate, matches explained)."""
 
     concentrated_share: float = 0.8
-    min_explained: int = 4
-    max_error_px: float = 6.0
+    min_explained: int = 3
+    max_error_px: float = 15.0
 
 
 class RegionSearch:

@@ -328,8 +328,8 @@ def dataset_tracking(wildcards):
 
 
 def tracker_tracking(wildcards):
-    """The tracking section of the trackers that match each frame once (rule tracking_database):
-    without region switching's settings, so tuning those reruns only rule tracking_switching."""
+    """The tracking section of the trackers that match each frame once (the tracking_database
+    jobs): without region switching's settings, so tuning those reruns only the switching jobs."""
     return {k: v for k, v in dataset_tracking(wildcards).items() if k != "switching"}
 
 

@@ -271,10 +271,13 @@ def test_changed_parameter_changes_exactly_the_downstream_artifacts(tiny_run, cf
     # (landmark and tracking databases, localization), metrics and report; nothing upstream
     assert set(downstream) <= {"filter_visibility", "decompose", "decompose_views", "landmarks",
                                "localize_setting", "localize_metrics", "tracking_database",
-                               "tracking_metrics", "metrics", "report_html", "all"}, downstream
+                               "tracking_switching", "tracking_metrics", "metrics", "report_html",
+                               "all"}, downstream
     assert downstream["filter_visibility"] == 1
     assert downstream["decompose_views"] == settings(cfg, "views")
-    assert downstream["decompose"] + downstream["decompose_views"] == downstream["landmarks"] >= n
+    # every landmark database has its decomposition; a tracking database may add a decomposition
+    # that no landmark database needs (the trackers read the regions themselves)
+    assert downstream["decompose"] + downstream["decompose_views"] >= downstream["landmarks"] >= n
 
     r = cfg["regions"]
     setting = f"{r['algorithms'][0]}_k{r['k'][0]}_e{r['eps'][0]}"
@@ -313,7 +316,7 @@ def test_different_seed_changes_only_the_documented_artifacts(tiny_run, cfg, tmp
     # is made from them: landmark and tracking databases, localization, metrics, report
     plan = planned(root, *regions_seed, *TINY)
     assert set(plan) <= {"decompose", "decompose_views", "landmarks", "localize_setting", "localize_metrics",
-                         "tracking_database", "tracking_metrics", *after_report}, plan
+                         "tracking_database", "tracking_switching", "tracking_metrics", *after_report}, plan
     assert plan["decompose"] >= n and plan["decompose_views"] == settings(cfg, "views")
     assert plan["landmarks"] >= n and plan["metrics"] == 1
     seed = cfg["poses"]["seed"] + 1

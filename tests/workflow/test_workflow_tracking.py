@@ -26,7 +26,8 @@ def test_tracking_stage_on_room_tiny(tiny_run, config):
     assert steps.max() <= config["tracking"]["path"]["step_max_m"] + 1e-9
     tables = {}
     for db in config["tracking"]["databases"]:
-        for m in TRACKERS:
+        regional = db != "full" and not db.startswith(("kcover_", "ilp_", "random_"))
+        for m in TRACKERS + (["mcl-switch"] if regional else []):  # switching needs regions
             for cam in ("rig", "forward"):
                 tables[f"{m}-{cam}-{db}"] = pq.read_table(data / "tracking" / f"{m}-{cam}-{db}_{name}.parquet")
     tables["odometry"] = pq.read_table(data / "tracking" / f"odometry_{name}.parquet")

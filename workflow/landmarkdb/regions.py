@@ -19,11 +19,13 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import scipy.sparse as sp
 
+from .capture_scale import ScaledCounts, dataset_counts
 from .dataset import line_numbers, pose_rows
 from .decomposition import check_decomposition, coverage, decompose, largest_hole, shrink_visibility
 from .decomposition.incidence import canonical_visibility
 from .decomposition.colgen import ColgenParams
 from .errors import InputError
+from .logs import log
 from .pose_graph import PositionGraph, pose_adjacency
 from .world import Decomposition, World
 
@@ -123,6 +125,19 @@ class RegionParams:
     connectivity: int
     graph: PositionGraph | None  # a dataset without a grid: the position graph
     improve: ColgenParams | None  # our algorithm's improvement phase (config.yaml decomposition.improve)
+
+
+def rule_params(p, poses: dict[str, np.ndarray]) -> tuple[RegionParams, ScaledCounts | None]:
+    """(RegionParams, scaled counts or None) of a decompose rule's params ``p`` on a dataset
+    (``poses`` as ``dataset.unique_poses`` gives them): regions.delta scaled to a capture without a
+    grid (``capture_scale``), stated in the job's log."""
+    graph = PositionGraph(**p.graph) if p.graph else None
+    counts = dataset_counts(poses, graph, p.counts)
+    if counts is not None:
+        log.info("%s", counts.why())
+    delta = p.delta if counts is None else counts.delta
+    return (RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph, ColgenParams.from_config(p.improve)),
+            counts)
 
 
 def dataset_world(poses: dict[str, np.ndarray], pose_index: np.ndarray, class_id: np.ndarray,

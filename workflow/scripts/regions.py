@@ -5,14 +5,13 @@ import json
 import numpy as np
 
 from landmarkdb import stage
-from landmarkdb.capture_scale import dataset_counts
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import VISIBILITY_SCHEMA
-from landmarkdb.decomposition.colgen import ColgenParams
 from landmarkdb.dataset import pose_rows, read_poses, unique_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_graph import PositionGraph, graph_provenance
-from landmarkdb.regions import RegionParams, decompose_dataset, no_region_message, regions_summary, regions_table
+from landmarkdb.pose_graph import graph_provenance
+from landmarkdb.regions import (decompose_dataset, no_region_message, regions_summary, regions_table,
+                                rule_params)
 
 
 def main(snakemake):
@@ -23,13 +22,8 @@ def main(snakemake):
     vis = read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA)
     pose_ids = poses["pose"]
     index = pose_rows(pose_ids, vis.column("pose"), inp.visibility)
-    graph = PositionGraph(**p.graph) if p.graph else None
-    counts = dataset_counts(poses, graph, p.counts)
-    delta = p.delta if counts is None else counts.delta
-    if counts is not None:
-        log.info("%s", counts.why())
-    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph,
-                           ColgenParams.from_config(p.improve))
+    setting, counts = rule_params(p, poses)
+    delta = setting.delta
     world, classes, dec = decompose_dataset(poses, index, np.asarray(vis.column("class")), algorithm, k, eps,
                                             setting)
     entry = regions_summary(world, dec, algorithm, k, eps, delta, p.holes)
@@ -39,7 +33,7 @@ def main(snakemake):
     params = {"algorithm": algorithm, "k": k, "eps": eps, "delta": p.delta, "holes": p.holes, "seed": p.seed,
               "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
               **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()}),
-              **({} if ColgenParams.from_config(p.improve) is None else {"improve": p.improve})}
+              **({} if setting.improve is None else {"improve": p.improve})}
     write_parquet(regions_table(dec, pose_ids, classes), out.regions, stage="regions", params=params,
                   inputs={"visibility": inp.visibility, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")

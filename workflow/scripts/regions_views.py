@@ -4,14 +4,12 @@ import json
 
 
 from landmarkdb import stage
-from landmarkdb.capture_scale import dataset_counts
 from landmarkdb.artifacts import read_parquet, write_parquet, write_text
 from landmarkdb.classes.tables import CLASSES_SCHEMA, VISIBILITY_SCHEMA
-from landmarkdb.decomposition.colgen import ColgenParams
 from landmarkdb.dataset import read_poses, unique_poses
 from landmarkdb.logs import log
-from landmarkdb.pose_graph import PositionGraph, graph_provenance
-from landmarkdb.regions import (RegionParams, decompose_views_dataset, no_region_message, regions_summary,
+from landmarkdb.pose_graph import graph_provenance
+from landmarkdb.regions import (decompose_views_dataset, no_region_message, rule_params, regions_summary,
                                 view_regions_table, view_visibility)
 
 
@@ -25,13 +23,8 @@ def main(snakemake):
         table, poses["pose"], read_parquet(inp.classes, ["image", "class"], CLASSES_SCHEMA),
         read_parquet(inp.visibility, ["pose", "class"], VISIBILITY_SCHEMA),
         {"poses": inp.poses, "classes": inp.classes, "visibility": inp.visibility})
-    graph = PositionGraph(**p.graph) if p.graph else None
-    counts = dataset_counts(poses, graph, p.counts)
-    delta = p.delta if counts is None else counts.delta
-    if counts is not None:
-        log.info("%s", counts.why())
-    setting = RegionParams(delta, p.holes, p.seed, p.phi, p.connectivity, graph,
-                           ColgenParams.from_config(p.improve))
+    setting, counts = rule_params(p, poses)
+    delta = setting.delta
     world, classes, dec = decompose_views_dataset(poses, views, view_index, class_id, algorithm, k, eps, setting)
     entry = regions_summary(world, dec, algorithm, k, eps, delta, p.holes, nodes="views")
     if entry["regions"] == 0:
@@ -41,7 +34,7 @@ def main(snakemake):
     params = {"algorithm": algorithm, "k": k, "eps": eps, "nodes": "views", "delta": p.delta, "holes": p.holes,
               "seed": p.seed, "phi": p.phi, "connectivity": p.connectivity, "snap_spacing": p.snap,
               **graph_provenance(p.graph), **({} if counts is None else {"scaled_counts": counts.metrics()}),
-              **({} if ColgenParams.from_config(p.improve) is None else {"improve": p.improve})}
+              **({} if setting.improve is None else {"improve": p.improve})}
     write_parquet(view_regions_table(dec, views, poses["pose"], classes), out.regions, stage="regions",
                   params=params, inputs={"visibility": inp.visibility, "classes": inp.classes, "poses": inp.poses})
     write_text(out.metrics, json.dumps({"decomposition": [entry]}, indent=1, sort_keys=True) + "\n")
